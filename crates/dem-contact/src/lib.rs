@@ -1,6 +1,121 @@
-//! Soft-sphere discrete element method (seed §2.1, eqs. 1–2; Cundall & Strack 1979).
+//! Soft-sphere discrete element method (the seed's §2.1, eqs. 1–2, Fig. 1; Cundall &
+//! Strack 1979; Tsuji et al. 1992).
 //!
-//! Will hold: particles as structure of arrays, the spring–slider–dashpot contact laws
-//! (`linear`, `hertz-mindlin`), massive walls, an O(N) linked-cell neighbour grid with a
-//! Verlet skin, first- and second-order integrators, planar and 3D modes, and a
-//! per-particle external force input (the gas drag).
+//! Each particle obeys `m dv/dt = f_c + f_ext + m g` (eq. 1) and `I dω/dt = T`
+//! (eq. 2, `I = 2/5 m R²`), where `f_c` and `T` come from overlapping neighbours and
+//! walls through a [`ContactLaw`] and `f_ext` is a per-particle force held over sub-steps
+//! (the gas drag, in CFD–DEM).
+//!
+//! ```
+//! use dem_contact::{ContactLaw, Dimension, Integrator, Particles, Wall, World, WorldSettings};
+//! let mut p = Particles::default();
+//! p.push([0.01, 0.01, 0.002], 0.002, 2700.0)?;
+//! let settings = WorldSettings::new(ContactLaw::seed(), Dimension::Planar);
+//! let walls = Wall::boxed([0.0; 3], [0.15, 0.9, 0.004]);
+//! let mut world = World::try_new(p, walls, settings)?;
+//! let dt = world.suggested_dt(20.0);
+//! world.set_dt(dt)?;
+//! for _ in 0..1000 {
+//!     world.step(dem_contact::Par::Seq)?;
+//! }
+//! assert!(world.particles().pos[0][1] < 0.01); // it fell
+//! # Ok::<(), dem_contact::DemError>(())
+//! ```
+//!
+//! Design (see `docs/dem-contact.md`): particles are arrays of `[f64; 3]`; the neighbour
+//! list is a linked-cell Verlet list with a skin, rebuilt only when a particle has moved
+//! more than half the skin, with particles re-sorted by cell so that pairs come in memory
+//! order; contact forces are computed per pair into a buffer (in parallel), then gathered
+//! per particle in a fixed order, so results are bit-identical for any thread count.
+//! Planar mode (pseudo-2D beds one particle thick) is a compile-time specialisation: x–y
+//! motion, rotation about z only, 2D arithmetic.
+
+pub mod bed;
+pub mod collision;
+mod law;
+mod neighbours;
+mod particles;
+mod wall;
+mod world;
+
+pub use law::{ContactLaw, ContactModel, HertzMindlin, LinearSpringDashpot, damping_ratio};
+pub use particles::Particles;
+pub use wall::Wall;
+pub use world::{Dimension, Integrator, World, WorldSettings};
+
+/// How a hot loop may use threads. Results are bit-identical either way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Par {
+    /// On the calling thread.
+    #[default]
+    Seq,
+    /// On rayon's current thread pool (install a pool to choose the thread count).
+    Rayon,
+}
+
+/// Errors of the DEM crate: each names the field, the value and what is allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DemError {
+    /// A scalar parameter out of range.
+    #[error("{field} = {value} is out of range; allowed: {allowed}")]
+    Parameter {
+        /// The parameter.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
+    /// A particle property out of range.
+    #[error("particle {index}: {field} = {value} is out of range; allowed: {allowed}")]
+    Particle {
+        /// Index of the particle.
+        index: usize,
+        /// The property.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
+    /// A particle starts overlapping a wall.
+    #[error(
+        "particle {index} at {pos:?} (radius {radius} m) starts inside wall {wall} (overlap {overlap} m)"
+    )]
+    InsideWall {
+        /// Index of the particle.
+        index: usize,
+        /// Its centre.
+        pos: [f64; 3],
+        /// Its radius.
+        radius: f64,
+        /// Index of the wall.
+        wall: usize,
+        /// Overlap with the wall.
+        overlap: f64,
+    },
+    /// The time step is above the stable limit of the contact law.
+    #[error(
+        "time step {dt} s is above the stable limit {limit} s (collision time {t_c} s / 5: a dense packing stiffens the stiffest mode about 2.5x over a binary contact, and the Verlet bound is 2/omega)"
+    )]
+    TimeStep {
+        /// The requested step.
+        dt: f64,
+        /// The largest accepted step.
+        limit: f64,
+        /// The shortest binary collision time.
+        t_c: f64,
+    },
+    /// A particle's state became non-finite.
+    #[error("particle {index} (id {id}) has a non-finite {what} at step {step}")]
+    NonFinite {
+        /// Index of the particle.
+        index: usize,
+        /// Its id.
+        id: u32,
+        /// Which quantity.
+        what: &'static str,
+        /// Step count.
+        step: u64,
+    },
+}

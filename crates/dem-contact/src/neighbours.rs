@@ -1,0 +1,204 @@
+//! Linked-cell Verlet list: O(N) build, particles sorted by cell, pairs in memory order,
+//! a CSR incidence list for the fixed-order gather, and contact history carried across
+//! rebuilds by particle id.
+
+use crate::Particles;
+
+/// Neighbour pairs with their per-pair buffers.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct NeighbourList {
+    /// Pairs `(i, j)`, `i < j`, sorted by `i` then `j`.
+    pub pairs: Vec<[u32; 2]>,
+    /// Tangential displacement of `i` relative to `j` (m).
+    pub hist: Vec<[f64; 3]>,
+    /// Force on `i` from `j` (N); `j` receives the opposite.
+    pub force: Vec<[f64; 3]>,
+    /// `n × F_t` on `i` (N); torque on `i` is `R_i` times this, on `j` `R_j` times this.
+    pub torque_arm: Vec<[f64; 3]>,
+    /// Contact constants of each pair (see `ContactModel::pair_coefficients`), filled by
+    /// the world after each build.
+    pub coef: Vec<[f64; 4]>,
+    /// Incidence CSR: entries of particle `p` are `inc[inc_start[p]..inc_start[p+1]]`,
+    /// each `2 * pair + (p is the pair's second particle)`, in increasing pair order.
+    pub inc_start: Vec<u32>,
+    pub inc: Vec<u32>,
+    /// Positions at the last build.
+    pub pos_at_build: Vec<[f64; 3]>,
+    /// Verlet skin (m).
+    pub skin: f64,
+    /// Number of builds so far.
+    pub builds: u64,
+    cell_start: Vec<u32>,
+    cell_of: Vec<u32>,
+}
+
+/// A contact carried across a rebuild: key `(min id) << 32 | (max id)`.
+type Carried = (u64, [f64; 3]);
+
+fn key(id_i: u32, id_j: u32) -> (u64, f64) {
+    if id_i < id_j {
+        (((id_i as u64) << 32) | id_j as u64, 1.0)
+    } else {
+        (((id_j as u64) << 32) | id_i as u64, -1.0)
+    }
+}
+
+impl NeighbourList {
+    pub fn new(skin: f64) -> Self {
+        Self {
+            skin,
+            ..Self::default()
+        }
+    }
+
+    /// Contacts with history, keyed by particle ids (history oriented from the smaller
+    /// id). A 3D history vector flips with the pair's orientation; the planar scalar
+    /// along `t = (−n_y, n_x)` does not (both it and `t` flip).
+    fn carry<const D3: bool>(&self, p: &Particles) -> Vec<Carried> {
+        let mut c: Vec<Carried> = self
+            .pairs
+            .iter()
+            .zip(&self.hist)
+            .filter(|(_, h)| h[0] != 0.0 || h[1] != 0.0 || h[2] != 0.0)
+            .map(|(&[i, j], h)| {
+                let (k, s) = key(p.id[i as usize], p.id[j as usize]);
+                let s = if D3 { s } else { 1.0 };
+                (k, [s * h[0], s * h[1], s * h[2]])
+            })
+            .collect();
+        c.sort_unstable_by_key(|x| x.0);
+        c
+    }
+
+    /// Rebuilds the list. Returns the permutation applied to the particles (new index k
+    /// holds old index `order[k]`), which the caller applies to its own per-particle data
+    /// *before* this returns — here through `permute`.
+    pub fn rebuild<const D3: bool>(&mut self, p: &mut Particles, mut permute: impl FnMut(&[u32])) {
+        let n = p.len();
+        let carried = self.carry::<D3>(p);
+        let r_max = p.radius.iter().copied().fold(0.0, f64::max);
+        let cell = 2.0 * r_max + self.skin;
+        let dims_k = if D3 { 3 } else { 2 };
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for x in &p.pos {
+            for k in 0..dims_k {
+                lo[k] = lo[k].min(x[k]);
+                hi[k] = hi[k].max(x[k]);
+            }
+        }
+        let mut dims = [1usize; 3];
+        for k in 0..dims_k {
+            // Capped so that a particle flung far away cannot exhaust memory; cells then
+            // just hold more particles.
+            dims[k] = (((hi[k] - lo[k]) / cell).floor() as usize + 1).clamp(1, 4096);
+        }
+        let cell_index = |x: &[f64; 3]| -> usize {
+            let mut c = [0usize; 3];
+            for k in 0..dims_k {
+                c[k] = (((x[k] - lo[k]) / cell) as usize).min(dims[k] - 1);
+            }
+            (c[2] * dims[1] + c[1]) * dims[0] + c[0]
+        };
+        let n_cells = dims[0] * dims[1] * dims[2];
+        // Counting sort by cell.
+        self.cell_start.clear();
+        self.cell_start.resize(n_cells + 1, 0);
+        self.cell_of.clear();
+        self.cell_of
+            .extend(p.pos.iter().map(|x| cell_index(x) as u32));
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..n_cells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        let mut fill = self.cell_start.clone();
+        let mut order = vec![0u32; n];
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            order[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
+        p.permute(&order);
+        permute(&order);
+        // Pairs within reach, each once (j > i), in memory order.
+        self.pairs.clear();
+        let (nx, ny, nz) = (dims[0] as i64, dims[1] as i64, dims[2] as i64);
+        for i in 0..n {
+            let xi = p.pos[i];
+            let ri = p.radius[i];
+            let c = cell_index(&xi) as i64;
+            let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
+            for dz in if D3 { -1..=1 } else { 0..=0 } {
+                let z = cz + dz;
+                if z < 0 || z >= nz {
+                    continue;
+                }
+                for dy in -1..=1 {
+                    let y = cy + dy;
+                    if y < 0 || y >= ny {
+                        continue;
+                    }
+                    let row = (z * ny + y) * nx;
+                    let x0 = (cx - 1).max(0);
+                    let x1 = (cx + 1).min(nx - 1);
+                    // Cells x0..=x1 of one row are contiguous in memory.
+                    let a = self.cell_start[(row + x0) as usize] as usize;
+                    let b = self.cell_start[(row + x1 + 1) as usize] as usize;
+                    for j in a.max(i + 1)..b {
+                        let xj = p.pos[j];
+                        let reach = ri + p.radius[j] + self.skin;
+                        let mut d2 = 0.0;
+                        for k in 0..dims_k {
+                            let d = xj[k] - xi[k];
+                            d2 += d * d;
+                        }
+                        if d2 < reach * reach {
+                            self.pairs.push([i as u32, j as u32]);
+                        }
+                    }
+                }
+            }
+        }
+        self.pairs.sort_unstable();
+        // History of surviving contacts.
+        self.hist.clear();
+        self.hist.extend(self.pairs.iter().map(|&[i, j]| {
+            let (k, s) = key(p.id[i as usize], p.id[j as usize]);
+            let s = if D3 { s } else { 1.0 };
+            match carried.binary_search_by_key(&k, |c| c.0) {
+                Ok(m) => {
+                    let h = carried[m].1;
+                    [s * h[0], s * h[1], s * h[2]]
+                }
+                Err(_) => [0.0; 3],
+            }
+        }));
+        self.force.clear();
+        self.force.resize(self.pairs.len(), [0.0; 3]);
+        self.torque_arm.clear();
+        self.torque_arm.resize(self.pairs.len(), [0.0; 3]);
+        // Incidence CSR, entries in increasing pair order for each particle.
+        self.inc_start.clear();
+        self.inc_start.resize(n + 1, 0);
+        for &[i, j] in &self.pairs {
+            self.inc_start[i as usize + 1] += 1;
+            self.inc_start[j as usize + 1] += 1;
+        }
+        for q in 0..n {
+            self.inc_start[q + 1] += self.inc_start[q];
+        }
+        let mut fill = self.inc_start.clone();
+        self.inc.clear();
+        self.inc.resize(2 * self.pairs.len(), 0);
+        for (k, &[i, j]) in self.pairs.iter().enumerate() {
+            self.inc[fill[i as usize] as usize] = 2 * k as u32;
+            fill[i as usize] += 1;
+            self.inc[fill[j as usize] as usize] = 2 * k as u32 + 1;
+            fill[j as usize] += 1;
+        }
+        self.pos_at_build.clear();
+        self.pos_at_build.extend_from_slice(&p.pos);
+        self.builds += 1;
+    }
+}

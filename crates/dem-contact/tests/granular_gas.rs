@@ -1,0 +1,232 @@
+//! Dense granular gases in a box: energy conservation, dissipation, determinism,
+//! and input validation.
+
+use dem_contact::{
+    ContactLaw, DemError, Dimension, Integrator, LinearSpringDashpot, Par, Particles, Wall, World,
+    WorldSettings,
+};
+use proptest::prelude::*;
+
+/// A deterministic pseudo-random generator (SplitMix64), so tests need no extra crate.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// n^3 spheres of 4 mm on a jittered lattice at solid fraction ~0.3 in a closed box,
+/// random velocities of about `speed`.
+fn gas(n: usize, law: ContactLaw, integrator: Integrator, speed: f64, seed: u64) -> World {
+    let spacing = 0.0052;
+    let side = spacing * n as f64;
+    let mut rng = Rng(seed);
+    let mut p = Particles::default();
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                let c =
+                    |q: usize, r: &mut Rng| (q as f64 + 0.5) * spacing + 0.0002 * (r.next() - 0.5);
+                let pos = [c(i, &mut rng), c(j, &mut rng), c(k, &mut rng)];
+                p.push(pos, 0.002, 2700.0).unwrap();
+            }
+        }
+    }
+    for v in &mut p.vel {
+        *v = [0, 1, 2].map(|_| speed * (2.0 * rng.next() - 1.0));
+    }
+    let settings = WorldSettings::new(law, Dimension::Spatial)
+        .with_gravity([0.0; 3])
+        .with_integrator(integrator);
+    let mut w = World::try_new(p, Wall::boxed([0.0; 3], [side; 3]), settings).unwrap();
+    let dt = w.suggested_dt(50.0);
+    w.set_dt(dt).unwrap();
+    w
+}
+
+fn energy(w: &World) -> f64 {
+    w.particles().kinetic_energy() + w.elastic_energy()
+}
+
+#[test]
+fn elastic_frictionless_gas_conserves_energy() {
+    // e = 1, mu = 0: kinetic plus normal-spring energy is conserved by velocity Verlet.
+    let law = ContactLaw::Linear(LinearSpringDashpot::new(1.28e5, 1.0, 0.0));
+    let mut w = gas(7, law, Integrator::VelocityVerlet, 0.5, 1);
+    let e0 = energy(&w);
+    let mut worst = 0.0f64;
+    for _ in 0..10_000 {
+        w.step(Par::Seq).unwrap();
+        worst = worst.max((energy(&w) / e0 - 1.0).abs());
+    }
+    assert!(w.particles().len() == 343);
+    eprintln!(
+        "verlet: largest relative energy error {worst}, pairs {}",
+        w.neighbour_pairs()
+    );
+    assert!(worst < 1e-3, "largest relative energy error {worst}");
+}
+
+#[test]
+fn first_order_euler_drift_is_bounded() {
+    // Reported in docs/dem-contact.md; symplectic Euler keeps the energy bounded too,
+    // with a larger O(dt) error.
+    let law = ContactLaw::Linear(LinearSpringDashpot::new(1.28e5, 1.0, 0.0));
+    let mut w = gas(7, law, Integrator::Euler, 0.5, 1);
+    let e0 = energy(&w);
+    let mut worst = 0.0f64;
+    for _ in 0..10_000 {
+        w.step(Par::Seq).unwrap();
+        worst = worst.max((energy(&w) / e0 - 1.0).abs());
+    }
+    eprintln!("euler: largest relative energy error {worst}");
+    assert!(worst < 0.05, "largest relative energy error {worst}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    /// With dissipation (e < 1 or mu > 0), the mechanical energy never rises above its
+    /// value 200 steps earlier, sampled every 200 steps (a step's own O((omega dt)^2)
+    /// exchange between kinetic and spring energy is below 1e-3 of the total).
+    #[test]
+    fn dissipative_gas_never_gains_energy(e in 0.3..1.0f64, mu in 0.0..0.6f64, seed in 0u64..1000) {
+        let e = if mu < 0.05 { e.min(0.95) } else { e };
+        let law = ContactLaw::Linear(LinearSpringDashpot::new(1.28e5, e, mu));
+        let mut w = gas(5, law, Integrator::VelocityVerlet, 0.5, seed);
+        let mut prev = energy(&w);
+        for _ in 0..10 {
+            for _ in 0..200 {
+                w.step(Par::Seq).unwrap();
+            }
+            let now = energy(&w);
+            prop_assert!(now <= prev * (1.0 + 1e-3), "{prev} -> {now}");
+            prev = now;
+        }
+    }
+}
+
+fn state_hash(w: &World) -> u64 {
+    // FNV-1a over the bits of every position and velocity, in id order.
+    let p = w.particles();
+    let mut order: Vec<usize> = (0..p.len()).collect();
+    order.sort_by_key(|&i| p.id[i]);
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for i in order {
+        for x in p.pos[i].iter().chain(&p.vel[i]).chain(&p.omega[i]) {
+            for b in x.to_bits().to_le_bytes() {
+                h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
+    h
+}
+
+fn dense_bed(dim: Dimension) -> World {
+    // 600 spheres settling under gravity into a 6 cm wide bed: many lasting contacts.
+    let mut rng = Rng(7);
+    let mut p = Particles::default();
+    for row in 0..40 {
+        for col in 0..15 {
+            let x = 0.0025 + col as f64 * 0.004 + 0.0004 * (rng.next() - 0.5);
+            let y = 0.0025 + row as f64 * 0.0045 + 0.0004 * (rng.next() - 0.5);
+            p.push([x, y, 0.002], 0.0019, 2700.0).unwrap();
+        }
+    }
+    let settings = WorldSettings::new(ContactLaw::seed(), dim);
+    World::try_new(p, Wall::boxed([0.0; 3], [0.061, 0.3, 0.004]), settings).unwrap()
+}
+
+#[test]
+fn identical_for_one_and_two_threads() {
+    for dim in [Dimension::Planar, Dimension::Spatial] {
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut w = dense_bed(dim);
+                for _ in 0..1000 {
+                    w.step(Par::Rayon).unwrap();
+                }
+                (state_hash(&w), w.neighbour_builds())
+            })
+        };
+        let seq = {
+            let mut w = dense_bed(dim);
+            for _ in 0..1000 {
+                w.step(Par::Seq).unwrap();
+            }
+            state_hash(&w)
+        };
+        let (one, builds) = run(1);
+        let (two, _) = run(2);
+        assert!(builds > 1, "the test must cross neighbour-list rebuilds");
+        assert_eq!(one, two, "{dim:?}");
+        assert_eq!(one, seq, "{dim:?}");
+    }
+}
+
+#[test]
+fn invalid_input_is_refused_with_the_field_named() {
+    let mut p = Particles::default();
+    assert!(matches!(
+        p.push([0.0; 3], 0.0, 2700.0),
+        Err(DemError::Particle {
+            field: "radius",
+            ..
+        })
+    ));
+    assert!(matches!(
+        p.push([0.0; 3], 0.002, -1.0),
+        Err(DemError::Particle {
+            field: "density",
+            ..
+        })
+    ));
+    let bad_e = ContactLaw::Linear(LinearSpringDashpot::new(1.28e5, 1.2, 0.3));
+    let msg = bad_e.prepare().unwrap_err().to_string();
+    assert!(
+        msg.contains("restitution") && msg.contains("1.2") && msg.contains("(0, 1]"),
+        "{msg}"
+    );
+    let bad_e0 = ContactLaw::Linear(LinearSpringDashpot::new(1.28e5, 0.0, 0.3));
+    assert!(bad_e0.prepare().is_err());
+    let bad_mu = ContactLaw::Linear(LinearSpringDashpot::new(1.28e5, 0.9, -0.1));
+    assert!(
+        bad_mu
+            .prepare()
+            .unwrap_err()
+            .to_string()
+            .contains("friction")
+    );
+    // A particle starting inside a wall.
+    let mut p = Particles::default();
+    p.push([0.001, 0.01, 0.002], 0.002, 2700.0).unwrap();
+    let s = WorldSettings::new(ContactLaw::seed(), Dimension::Planar);
+    let err = World::try_new(p.clone(), Wall::boxed([0.0; 3], [0.15, 0.9, 0.004]), s).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            DemError::InsideWall {
+                index: 0,
+                wall: 0,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    // A time step above the limit, with the limit in the message.
+    let mut p = Particles::default();
+    p.push([0.01, 0.01, 0.002], 0.002, 2700.0).unwrap();
+    let mut w = World::try_new(p, Wall::boxed([0.0; 3], [0.15, 0.9, 0.004]), s).unwrap();
+    let limit = w.max_dt();
+    let err = w.set_dt(2.0 * limit).unwrap_err();
+    assert!(err.to_string().contains(&format!("{limit}")), "{err}");
+    assert!(w.set_dt(limit).is_ok());
+}
