@@ -111,6 +111,10 @@ pub struct World {
     wall_coef: Vec<[f64; 4]>,
     inv_mass: Vec<f64>,
     inv_inertia: Vec<f64>,
+    /// Sequential path: pair forces and `Σ n × F_t` summed per particle directly, in
+    /// pair order (which is the gather's order, so the result is bit-identical).
+    sum_f: Vec<[f64; 3]>,
+    sum_t: Vec<[f64; 3]>,
     /// Acceleration and angular acceleration at the last force evaluation (gravity and
     /// `f_ext` included); consumed before any reordering, so never permuted.
     accel: Vec<[f64; 3]>,
@@ -196,6 +200,8 @@ impl World {
             wall_coef: Vec::new(),
             inv_mass: Vec::new(),
             inv_inertia: Vec::new(),
+            sum_f: Vec::new(),
+            sum_t: Vec::new(),
             accel: Vec::new(),
             alpha: Vec::new(),
             accel_stale: true,
@@ -656,6 +662,10 @@ impl World {
     /// each first particle's sum here instead, to halve the gather's reads, measured
     /// 27 % slower in planar mode: the per-particle inner loops are too short.)
     fn pair_forces<const D3: bool>(&mut self, par: Par) {
+        if par == Par::Seq {
+            self.pair_forces_direct::<D3>();
+            return;
+        }
         let dt = self.dt;
         let model = self.model;
         let (k2, k3) = (&self.kin2, &self.kin3);
@@ -664,19 +674,26 @@ impl World {
         let work =
             |c: usize, hist: &mut [[f64; 3]], force: &mut [[f64; 3]], arm: &mut [[f64; 3]]| {
                 let base = c * PAIR_CHUNK;
-                for l in 0..hist.len() {
-                    let k = base + l;
-                    let [i, j] = pairs[k];
-                    let (i, j) = (i as usize, j as usize);
-                    if D3 {
-                        let (a, b) = (&k3[i], &k3[j]);
+                let len = hist.len();
+                // Zipped slices: only the two particle records are bounds-checked.
+                let pk = &pairs[base..base + len];
+                let ck = &coef[base..base + len];
+                if D3 {
+                    for ((((&[i, j], coef), h), f_out), a_out) in pk
+                        .iter()
+                        .zip(ck)
+                        .zip(hist.iter_mut())
+                        .zip(force.iter_mut())
+                        .zip(arm.iter_mut())
+                    {
+                        let (a, b) = (&k3[i as usize], &k3[j as usize]);
                         let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
                         let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                         let rs = a[9] + b[9];
                         if r2 >= rs * rs {
-                            hist[l] = [0.0; 3];
-                            force[l] = [0.0; 3];
-                            arm[l] = [0.0; 3];
+                            *h = [0.0; 3];
+                            *f_out = [0.0; 3];
+                            *a_out = [0.0; 3];
                             continue;
                         }
                         let r = r2.sqrt();
@@ -688,18 +705,21 @@ impl World {
                             a[9] * a[8] + b[9] * b[8],
                         ];
                         let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
-                        let (f, t) =
-                            contact3(&model, &coef[k], rs - r, n, rel, w, dt, &mut hist[l]);
-                        force[l] = f;
-                        arm[l] = t;
-                    } else {
-                        let (a, b) = (&k2[i], &k2[j]);
+                        let (f, t) = contact3(&model, coef, rs - r, n, rel, w, dt, h);
+                        *f_out = f;
+                        *a_out = t;
+                    }
+                } else {
+                    for (((&[i, j], coef), h), f_out) in
+                        pk.iter().zip(ck).zip(hist.iter_mut()).zip(force.iter_mut())
+                    {
+                        let (a, b) = (&k2[i as usize], &k2[j as usize]);
                         let d = [b[0] - a[0], b[1] - a[1]];
                         let r2 = d[0] * d[0] + d[1] * d[1];
                         let rs = a[5] + b[5];
                         if r2 >= rs * rs {
-                            hist[l][0] = 0.0;
-                            force[l] = [0.0; 3];
+                            h[0] = 0.0;
+                            *f_out = [0.0; 3];
                             continue;
                         }
                         let r = r2.sqrt();
@@ -707,9 +727,8 @@ impl World {
                         let n = [d[0] * inv_r, d[1] * inv_r];
                         let wz = a[5] * a[4] + b[5] * b[4];
                         let rel = [a[2] - b[2], a[3] - b[3]];
-                        let (f, t) =
-                            contact2(&model, &coef[k], rs - r, n, rel, wz, dt, &mut hist[l][0]);
-                        force[l] = [f[0], f[1], t];
+                        let (f, t) = contact2(&model, coef, rs - r, n, rel, wz, dt, &mut h[0]);
+                        *f_out = [f[0], f[1], t];
                     }
                 }
             };
@@ -732,6 +751,79 @@ impl World {
         }
     }
 
+    /// The sequential pair loop: Newton's third law applied on the spot,
+    /// `f_i += F`, `f_j −= F`, in pair order. Pairs are sorted by `(i, j)`, so each
+    /// particle receives its terms in increasing pair order, starting from zero: the
+    /// order of [`World::gather`]'s sum over the pair buffer, hence bit-identical
+    /// results without the buffer.
+    fn pair_forces_direct<const D3: bool>(&mut self) {
+        let dt = self.dt;
+        let model = self.model;
+        let n = self.p.len();
+        let (sf, st) = (&mut self.sum_f, &mut self.sum_t);
+        sf.clear();
+        sf.resize(n, [0.0; 3]);
+        st.clear();
+        st.resize(n, [0.0; 3]);
+        let nl = &mut self.nl;
+        let (pairs, coef) = (&nl.pairs, &nl.coef);
+        if D3 {
+            let k3 = &self.kin3;
+            for ((&[i, j], coef), h) in pairs.iter().zip(coef).zip(nl.hist.iter_mut()) {
+                let (i, j) = (i as usize, j as usize);
+                let (a, b) = (&k3[i], &k3[j]);
+                let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                let rs = a[9] + b[9];
+                if r2 >= rs * rs {
+                    *h = [0.0; 3];
+                    continue;
+                }
+                let r = r2.sqrt();
+                let inv_r = 1.0 / r;
+                let nv = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
+                let w = [
+                    a[9] * a[6] + b[9] * b[6],
+                    a[9] * a[7] + b[9] * b[7],
+                    a[9] * a[8] + b[9] * b[8],
+                ];
+                let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
+                let (f, t) = contact3(&model, coef, rs - r, nv, rel, w, dt, h);
+                for q in 0..3 {
+                    sf[i][q] += f[q];
+                    sf[j][q] -= f[q];
+                    st[i][q] += t[q];
+                    st[j][q] += t[q];
+                }
+            }
+        } else {
+            let k2 = &self.kin2;
+            for ((&[i, j], coef), h) in pairs.iter().zip(coef).zip(nl.hist.iter_mut()) {
+                let (i, j) = (i as usize, j as usize);
+                let (a, b) = (&k2[i], &k2[j]);
+                let d = [b[0] - a[0], b[1] - a[1]];
+                let r2 = d[0] * d[0] + d[1] * d[1];
+                let rs = a[5] + b[5];
+                if r2 >= rs * rs {
+                    h[0] = 0.0;
+                    continue;
+                }
+                let r = r2.sqrt();
+                let inv_r = 1.0 / r;
+                let nv = [d[0] * inv_r, d[1] * inv_r];
+                let wz = a[5] * a[4] + b[5] * b[4];
+                let rel = [a[2] - b[2], a[3] - b[3]];
+                let (f, t) = contact2(&model, coef, rs - r, nv, rel, wz, dt, &mut h[0]);
+                sf[i][0] += f[0];
+                sf[i][1] += f[1];
+                sf[j][0] -= f[0];
+                sf[j][1] -= f[1];
+                st[i][2] += t;
+                st[j][2] += t;
+            }
+        }
+    }
+
     /// Sums pair forces per particle in a fixed order, adds wall contacts, stores the
     /// accelerations and applies the kick `v += a h`, `ω += α h` (the closing half kick
     /// of velocity Verlet; `h = 0` for Euler).
@@ -747,6 +839,9 @@ impl World {
         let walls = &self.walls;
         let stride = walls.len().max(1);
         let (nl, wall_coef, wall_mask) = (&self.nl, &self.wall_coef, &self.wall_mask);
+        // Par::Seq summed the pairs already (see `pair_forces_direct`).
+        let direct = par == Par::Seq;
+        let (sum_f, sum_t) = (&self.sum_f, &self.sum_t);
         let (k2, k3) = (&self.kin2, &self.kin3);
         let Particles {
             vel: p_vel,
@@ -769,9 +864,17 @@ impl World {
             for l in 0..f_c.len() {
                 let i = base + l;
                 // Pairs in increasing pair order: a fixed order whatever the thread count.
-                let mut f = [0.0; 3];
-                let mut t = [0.0; 3];
-                for &e in &nl.inc[nl.inc_start[i] as usize..nl.inc_start[i + 1] as usize] {
+                let (mut f, mut t) = if direct {
+                    (sum_f[i], sum_t[i])
+                } else {
+                    ([0.0; 3], [0.0; 3])
+                };
+                let entries = if direct {
+                    &nl.inc[..0]
+                } else {
+                    &nl.inc[nl.inc_start[i] as usize..nl.inc_start[i + 1] as usize]
+                };
+                for &e in entries {
                     let k = (e >> 1) as usize;
                     let s = if e & 1 == 0 { 1.0 } else { -1.0 };
                     let pf = &nl.force[k];
