@@ -1,5 +1,265 @@
-//! Volume-averaged finite-volume gas solver (seed §2.2, eqs. 3–5; PISO, §2.4).
+//! Volume-averaged finite-volume gas solver (the seed's §2.2, eqs. 3–5, and §2.4: a
+//! pressure-based PISO solver), usable alone for single-phase or porous-media flow.
 //!
-//! Will hold: a structured Cartesian grid (pseudo-2D and 3D), the gas state, boundary
-//! patches (walls, inlets, outlet), the PISO step with a caller-supplied porosity field and
-//! semi-implicit interphase momentum exchange, and sparse pressure solves through faer.
+//! Continuity and momentum with a porosity field `eps_g` supplied by the caller:
+//!
+//! ```text
+//! ∂eps_g/∂t + ∇·(eps_g u) = 0                                               (eq. 3, rho const)
+//! ∂(eps_g rho u)/∂t + ∇·(eps_g rho u u) = −G ∇p + ∇·(eps_g tau) + eps_g rho g − S_p   (eq. 4)
+//! S_p = A u − b     (interphase exchange: implicit coefficient A, explicit part b, per cell)
+//! ```
+//!
+//! with `G = 1` (the seed's form, [`PressureForm::Gradient`]) or `G = eps_g`
+//! ([`PressureForm::PorosityWeighted`]), and `tau = mu (∇u + ∇uᵀ) − 2/3 mu (∇·u) I`
+//! (eq. 5 with zero bulk viscosity). The gas density is constant, from the ideal gas law
+//! at the scene's temperature and outlet pressure ([`ideal_gas_density`]): pressure
+//! differences in a bed are a few kPa against 101 kPa, a few per cent of density, and the
+//! Mach number is below 0.15.
+//!
+//! Discretisation: a staggered (MAC) grid — velocities on faces, pressure and porosity in
+//! cells. The staggered arrangement needs no Rhie–Chow interpolation to avoid
+//! pressure–velocity decoupling, and its face velocities are the mass fluxes themselves,
+//! so continuity holds to the pressure solver's precision. Convection is explicit with a
+//! van Leer TVD reconstruction (or first-order upwind), the Laplacian part of the viscous
+//! stress and the exchange coefficient `A` are implicit, the rest of eq. 5 explicit. Each
+//! step: a momentum predictor (Gauss–Seidel on the implicit system), then PISO correctors,
+//! each recomputing the explicit neighbour sum `H(u)` and solving the pressure equation
+//! with faer's sparse Cholesky (symbolic factorisation once per grid).
+//!
+//! ```
+//! use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, Inlet, Top};
+//! let grid = Grid::planar(15, 45, 0.15, 0.9, 0.004)?;
+//! let bc = Boundaries { inlets: vec![Inlet::new(0.0, 0.15, 0.01)], top: Top::Outlet { pressure: 0.0 } };
+//! let mut gas = GasSolver::try_new(grid, GasSettings::air(), bc)?;
+//! let eps = vec![1.0; grid.cells()];
+//! let none = Exchange::none(grid.cells());
+//! for _ in 0..10 {
+//!     let report = gas.step(1e-3, &eps, &none)?;
+//!     assert!(report.mass_residual < 1e-10);
+//! }
+//! # Ok::<(), fv_gas::GasError>(())
+//! ```
+
+pub mod cavity;
+mod grid;
+mod pressure;
+mod solver;
+
+pub use grid::Grid;
+pub use solver::{GasSolver, StepReport};
+
+/// Molar mass of dry air (kg/mol).
+pub const AIR_MOLAR_MASS: f64 = 0.028_964_7;
+/// Universal gas constant (J/(mol K)).
+pub const GAS_CONSTANT: f64 = 8.314_462_618;
+
+/// Ideal gas density `rho = p M / (R T)` (kg/m³) at absolute pressure `p` (Pa) and
+/// temperature `t` (K), for molar mass `m` (kg/mol). Air at 101325 Pa and 293 K: 1.2047.
+#[must_use]
+pub fn ideal_gas_density(p: f64, t: f64, m: f64) -> f64 {
+    p * m / (GAS_CONSTANT * t)
+}
+
+/// Which pressure-gradient term the momentum equation carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum PressureForm {
+    /// `−∇p`, the seed's eq. 4 (particles then feel the total fluid force through drag).
+    #[default]
+    Gradient,
+    /// `−eps_g ∇p` (Kafui et al. 2002 "model A"; MFIX, CFDEM), for use with a separate
+    /// `−V ∇p` force on the particles.
+    PorosityWeighted,
+}
+
+/// Reconstruction of the convected velocity at control-volume faces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum Convection {
+    /// First-order upwind: robust, diffusive.
+    Upwind,
+    /// Second-order TVD with the van Leer limiter (default).
+    #[default]
+    VanLeer,
+}
+
+/// Gas properties and numerical settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct GasSettings {
+    /// Gas density (kg/m³).
+    pub rho: f64,
+    /// Dynamic viscosity (Pa s).
+    pub mu: f64,
+    /// Gravity (m/s²).
+    pub gravity: [f64; 3],
+    /// Pressure-gradient form.
+    pub pressure_form: PressureForm,
+    /// Convection scheme.
+    pub convection: Convection,
+    /// PISO correctors per step (≥ 1; the seed's PISO uses 2).
+    pub correctors: usize,
+    /// Largest convective Courant number accepted (explicit convection: ≤ 0.5 for the
+    /// TVD scheme's stability in 3D, 1 in 1D).
+    pub max_courant: f64,
+}
+
+impl GasSettings {
+    /// Air at 293 K and 101325 Pa (the seed's Table 2): rho from the ideal gas law,
+    /// mu = 1.8e-5 Pa s, gravity 9.81 m/s² along −y, 2 correctors, van Leer, Co ≤ 0.5.
+    #[must_use]
+    pub fn air() -> Self {
+        Self {
+            rho: ideal_gas_density(101_325.0, 293.0, AIR_MOLAR_MASS),
+            mu: 1.8e-5,
+            gravity: [0.0, -9.81, 0.0],
+            pressure_form: PressureForm::Gradient,
+            convection: Convection::VanLeer,
+            correctors: 2,
+            max_courant: 0.5,
+        }
+    }
+}
+
+/// A fixed-velocity inlet on part of the bottom wall: faces whose centre lies in
+/// `[x_min, x_max]` (m) blow `velocity` (m/s) upwards, imposed as the superficial
+/// velocity (volume flux per area) with the inlet porosity boundary value 1 — so the
+/// inlet delivers its full flux whatever the porosity above it. In 3D the inlet spans
+/// the whole thickness.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Inlet {
+    /// Left end (m).
+    pub x_min: f64,
+    /// Right end (m).
+    pub x_max: f64,
+    /// Upward superficial velocity (m/s).
+    pub velocity: f64,
+}
+
+impl Inlet {
+    /// An inlet from `x_min` to `x_max` blowing `velocity` upwards.
+    #[must_use]
+    pub fn new(x_min: f64, x_max: f64, velocity: f64) -> Self {
+        Self {
+            x_min,
+            x_max,
+            velocity,
+        }
+    }
+}
+
+/// The top boundary.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)
+)]
+pub enum Top {
+    /// Fixed (gauge) pressure, zero-gradient velocity and porosity (the seed's Table 3).
+    Outlet {
+        /// Pressure (Pa).
+        pressure: f64,
+    },
+    /// A no-slip wall sliding along x (a lid-driven cavity's lid).
+    MovingWall {
+        /// Wall velocity along x (m/s).
+        velocity: f64,
+    },
+}
+
+/// Boundary conditions (the seed's Table 3): walls no-slip with zero-gradient pressure
+/// and porosity everywhere except the inlets and the top.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Boundaries {
+    /// Inlets on the bottom wall.
+    pub inlets: Vec<Inlet>,
+    /// The top boundary.
+    pub top: Top,
+}
+
+/// Interphase momentum exchange per cell, `S_p = A u − b` (N/m³): `implicit` is `A`
+/// (kg m⁻³ s⁻¹, ≥ 0), `explicit` is `b`. From particles: `A = Σ K_i / V_cell`,
+/// `b = Σ K_i v_i / V_cell` with `K_i` the per-particle drag coefficient (seed eq. 7).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Exchange {
+    /// `A` per cell.
+    pub implicit: Vec<f64>,
+    /// `b` per cell.
+    pub explicit: Vec<[f64; 3]>,
+}
+
+impl Exchange {
+    /// No exchange (single-phase flow).
+    #[must_use]
+    pub fn none(cells: usize) -> Self {
+        Self {
+            implicit: vec![0.0; cells],
+            explicit: vec![[0.0; 3]; cells],
+        }
+    }
+}
+
+/// Errors of the gas solver.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GasError {
+    /// A parameter out of range.
+    #[error("{field} = {value} is out of range; allowed: {allowed}")]
+    Parameter {
+        /// The parameter.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
+    /// The time step breaks the convective stability limit.
+    #[error(
+        "gas time step {dt} s breaks the convective limit {limit} s (Courant number {courant:.3} > {max_courant} at |u| = {speed} m/s in cell {cell})"
+    )]
+    TimeStep {
+        /// Requested step.
+        dt: f64,
+        /// Largest stable step.
+        limit: f64,
+        /// Courant number at `dt`.
+        courant: f64,
+        /// The settings' limit.
+        max_courant: f64,
+        /// The fastest speed.
+        speed: f64,
+        /// Where.
+        cell: usize,
+    },
+    /// An input field has a bad value.
+    #[error("{field}[{index}] = {value}: {allowed}")]
+    Field {
+        /// Which field.
+        field: &'static str,
+        /// Index in it.
+        index: usize,
+        /// The value.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// The solution turned non-finite.
+    #[error("gas {what} is not finite at cell {cell} after step {step}")]
+    NonFinite {
+        /// Velocity or pressure.
+        what: &'static str,
+        /// Where.
+        cell: usize,
+        /// Step count.
+        step: u64,
+    },
+    /// The linear solver failed.
+    #[error("linear solver: {0}")]
+    Solver(String),
+}

@@ -1,0 +1,217 @@
+//! fv-gas against analytic solutions and benchmarks (quick sizes; the full sizes are
+//! `#[ignore]`d and their results in docs/validation.md).
+
+// Cell loops index the porosity, exchange and velocity fields together.
+#![allow(clippy::needless_range_loop)]
+
+use fv_gas::{Boundaries, Exchange, GasError, GasSettings, GasSolver, Grid, Inlet, Top, cavity};
+
+fn bed(nx: usize, ny: usize, inlets: Vec<Inlet>) -> GasSolver {
+    let grid = Grid::planar(nx, ny, 0.15, 0.9, 0.004).unwrap();
+    let bc = Boundaries {
+        inlets,
+        top: Top::Outlet { pressure: 0.0 },
+    };
+    GasSolver::try_new(grid, GasSettings::air(), bc).unwrap()
+}
+
+/// Ergun's beta in the seed's convention for particles at rest (interstitial speed u).
+fn ergun_beta(eps: f64, u: f64) -> f64 {
+    let (mu, rho, d) = (1.8e-5, GasSettings::air().rho, 0.004);
+    let ep = 1.0 - eps;
+    150.0 * ep * ep * mu / (eps * eps * d * d) + 1.75 * ep * rho * u.abs() / (eps * d)
+}
+
+#[test]
+fn mass_is_conserved_to_solver_precision_with_moving_porosity() {
+    let mut gas = bed(15, 45, vec![Inlet::new(0.07, 0.08, 48.0)]);
+    let n = gas.grid().cells();
+    // A porosity wave moving up at 0.5 m/s: d(eps)/dt is non-zero everywhere.
+    let wave = |t: f64, gas: &GasSolver| -> Vec<f64> {
+        (0..n)
+            .map(|c| 0.7 + 0.25 * (40.0 * (gas.grid().cell_centre(c)[1] - 0.5 * t)).sin())
+            .collect()
+    };
+    let eps0 = wave(0.0, &gas);
+    gas.set_porosity(&eps0).unwrap();
+    for step in 1..=400 {
+        let eps = wave(step as f64 * 1e-5, &gas);
+        let rep = gas.step(1e-5, &eps, &Exchange::none(n)).unwrap();
+        assert!(
+            rep.mass_residual < 1e-10,
+            "step {step}: {}",
+            rep.mass_residual
+        );
+    }
+}
+
+#[test]
+fn channel_exit_profile_converges_to_poiseuille() {
+    // The seed's Fig. 3 check on its two coarsest grids and its chosen one (the 5x10 mm
+    // grid is in docs/validation.md): a uniform 0.01 m/s inflow, the exit profile
+    // against u = 1.5 U (1 - (2x/W - 1)^2).
+    let mut errors = Vec::new();
+    for (nx, ny) in [(6, 20), (10, 30), (15, 45)] {
+        let mut gas = bed(nx, ny, vec![Inlet::new(0.0, 0.15, 0.01)]);
+        let grid = *gas.grid();
+        let n = grid.cells();
+        let (eps, none) = (vec![1.0; n], Exchange::none(n));
+        let dt = 0.4 * grid.h[0] / 0.02;
+        let steps = (250.0 / dt) as usize;
+        for _ in 0..steps {
+            gas.step(dt, &eps, &none).unwrap();
+        }
+        let err = (0..nx)
+            .map(|i| {
+                let x = (i as f64 + 0.5) * grid.h[0];
+                let analytic = 0.015 * (1.0 - (2.0 * x / 0.15 - 1.0).powi(2));
+                (gas.cell_velocity(grid.cell(i, ny - 1, 0))[1] - analytic).abs()
+            })
+            .fold(0.0, f64::max)
+            / 0.015;
+        errors.push(err);
+    }
+    assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
+    assert!(errors[2] < 0.01, "{errors:?}");
+}
+
+#[test]
+fn lid_cavity_re100_matches_ghia() {
+    let r = cavity::run(100.0, 64).unwrap();
+    assert!(
+        r.max_error.0 < 0.02 && r.max_error.1 < 0.02,
+        "{:?}",
+        r.max_error
+    );
+}
+
+#[test]
+#[ignore = "about 5 minutes: run with --ignored; result in docs/validation.md"]
+fn lid_cavity_re1000_matches_ghia() {
+    let r = cavity::run(1000.0, 128).unwrap();
+    assert!(
+        r.max_error.0 < 0.02 && r.max_error.1 < 0.02,
+        "{:?}",
+        r.max_error
+    );
+}
+
+#[test]
+fn packed_block_pressure_drop_is_ergun() {
+    // eps_g = 0.42 in rows 10..30 of the seed's grid, particles at rest (exchange
+    // coefficient A = beta, the seed's Ergun), superficial 1 m/s over the whole bottom.
+    let mut gas = bed(15, 45, vec![Inlet::new(0.0, 0.15, 1.0)]);
+    let grid = *gas.grid();
+    let n = grid.cells();
+    let in_block = |c: usize| (10..30).contains(&grid.ijk(c)[1]);
+    let eps: Vec<f64> = (0..n)
+        .map(|c| if in_block(c) { 0.42 } else { 1.0 })
+        .collect();
+    gas.set_porosity(&eps).unwrap();
+    let mut ex = Exchange::none(n);
+    for _ in 0..3000 {
+        for c in 0..n {
+            ex.implicit[c] = if in_block(c) {
+                let u = gas.cell_velocity(c);
+                ergun_beta(0.42, (u[0] * u[0] + u[1] * u[1]).sqrt())
+            } else {
+                0.0
+            };
+        }
+        gas.step(2e-4, &eps, &ex).unwrap();
+    }
+    let row_mean = |j: usize| {
+        (0..15)
+            .map(|i| gas.pressure()[grid.cell(i, j, 0)])
+            .sum::<f64>()
+            / 15.0
+    };
+    // The gradient inside the block, minus the gas's own weight (rho g).
+    let gradient =
+        (row_mean(12) - row_mean(27)) / (15.0 * grid.h[1]) - GasSettings::air().rho * 9.81;
+    let u = 1.0 / 0.42;
+    let ergun = ergun_beta(0.42, u) * u;
+    assert!(
+        (gradient / ergun - 1.0).abs() < 0.01,
+        "{gradient} vs Ergun {ergun} Pa/m"
+    );
+}
+
+#[test]
+fn porosity_jump_and_jet_stay_finite_and_bounded() {
+    // eps_g jumps from 0.36 to 1 between neighbouring cells (a packed bed below y = 0.23
+    // with a loose column above the orifice), drag from Ergun/Wen-Yu-like Ergun on the
+    // current gas velocity, the 48 m/s jet, the seed's grid and time step, 1e4 steps.
+    let mut gas = bed(15, 45, vec![Inlet::new(0.07, 0.08, 48.0)]);
+    let grid = *gas.grid();
+    let n = grid.cells();
+    let eps: Vec<f64> = (0..n)
+        .map(|c| {
+            let [i, j, _] = grid.ijk(c);
+            if j < 12 && (i + j) % 2 == 0 {
+                0.36
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    gas.set_porosity(&eps).unwrap();
+    let mut ex = Exchange::none(n);
+    let mut vmax = 0.0f64;
+    for _ in 0..10_000 {
+        for c in 0..n {
+            ex.implicit[c] = if eps[c] < 1.0 {
+                let u = gas.cell_velocity(c);
+                ergun_beta(eps[c], (u[0] * u[0] + u[1] * u[1]).sqrt())
+            } else {
+                0.0
+            };
+        }
+        let rep = gas.step(1e-5, &eps, &ex).unwrap();
+        assert!(rep.mass_residual < 1e-9);
+        for d in 0..2 {
+            vmax = gas.velocity(d).iter().fold(vmax, |m, v| m.max(v.abs()));
+        }
+    }
+    // Continuity caps the interstitial speed at the jet speed over the smallest
+    // porosity; anything beyond that is an instability.
+    assert!(vmax < 48.0 / 0.36 * 1.5, "max |u| = {vmax}");
+}
+
+#[test]
+fn bad_input_is_refused_with_the_limit() {
+    let mut gas = bed(15, 45, vec![Inlet::new(0.07, 0.08, 48.0)]);
+    let n = gas.grid().cells();
+    let err = gas
+        .step(1e-5, &vec![1.2; n], &Exchange::none(n))
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            GasError::Field {
+                field: "eps_g",
+                index: 0,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let eps = vec![1.0; n];
+    for _ in 0..50 {
+        gas.step(1e-5, &eps, &Exchange::none(n)).unwrap();
+    }
+    let err = gas.step(1e-2, &eps, &Exchange::none(n)).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        matches!(err, GasError::TimeStep { .. }) && msg.contains("limit"),
+        "{msg}"
+    );
+    let grid = Grid::planar(15, 45, 0.15, 0.9, 0.004).unwrap();
+    let bc = Boundaries {
+        inlets: vec![Inlet::new(0.10, 0.20, 1.0)],
+        top: Top::Outlet { pressure: 0.0 },
+    };
+    let err = GasSolver::try_new(grid, GasSettings::air(), bc).unwrap_err();
+    assert!(err.to_string().contains("inlet"), "{err}");
+    assert!(Grid::planar(0, 45, 0.15, 0.9, 0.004).is_err());
+}
