@@ -289,6 +289,12 @@ impl GasSolver {
         &self.u[d]
     }
 
+    /// Mutable face velocities of component `d`, to set an initial condition. Faces on
+    /// walls and inlets are reset to their boundary values at the next step.
+    pub fn velocity_mut(&mut self, d: usize) -> &mut [f64] {
+        &mut self.u[d]
+    }
+
     /// Cell pressure (Pa, gauge, relative to the outlet).
     #[must_use]
     pub fn pressure(&self) -> &[f64] {
@@ -569,6 +575,13 @@ impl GasSolver {
             });
         }
         std::mem::swap(&mut self.eps, &mut self.eps_old);
+        for d in 0..g.dims {
+            for (f, kind) in self.kinds[d].iter().enumerate() {
+                if let FaceKind::Fixed { u, .. } = *kind {
+                    self.u[d][f] = u;
+                }
+            }
+        }
         self.eps.copy_from_slice(eps_new);
         self.assemble_momentum(dt, ex);
         let sweeps = self.predictor();
