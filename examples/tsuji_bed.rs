@@ -1,31 +1,137 @@
-//! The seed's Tsuji-type bubbling bed. Until the coupled bed model lands, this prints
-//! the seed's Fig. 9: the drag force on one 4 mm particle in air for the three drag
-//! models, over eps_g, at slip 0.5, 1 and 2 m/s.
+//! The seed's Tsuji-type bubbling bed (Ku et al., §2.5 and §3): the packed bed is
+//! prepared once (or reused from `runs/beds/`), then fluidized by the 48 m/s jet with
+//! each of the three drag models the seed compares; prints Δp mean, standard deviation
+//! and dominant frequency per model beside the seed's Table 5 values.
 //!
 //! ```text
-//! cargo run --release --example tsuji_bed
+//! cargo run --release --example tsuji_bed               # 2 s of bed time per model
+//! cargo run --release --example tsuji_bed -- --full     # the seed's 20 s
+//! cargo run --release --example tsuji_bed -- --t-end 5 --out runs/tsuji
 //! ```
+//! Each model's run goes to `OUT/<model>/` (pressure_drop.csv, diagnostics.csv,
+//! summary.json). The three runs share the machine's cores (one thread each).
 
-use fluidbed::drag::{DragCorrelation, DragModel, DragState};
+use fluidbed::drag::DragModel;
+use fluidbed::sim::{Scene, prepared_bed, run_scene};
+use std::path::PathBuf;
+use std::sync::Mutex;
 
 fn main() {
-    println!("Seed Fig. 9: drag force on one 4 mm particle in air at 293 K (mN)");
-    for slip in [0.5, 1.0, 2.0] {
-        println!("\nslip |u_g - v_p| = {slip} m/s");
-        print!("{:>7}", "eps_g");
-        for m in DragModel::SEED {
-            print!("{:>12}", m.name());
+    let args: Vec<String> = std::env::args().collect();
+    let value = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .cloned()
+    };
+    let t_end = if args.iter().any(|a| a == "--full") {
+        20.0
+    } else {
+        value("--t-end").map_or(2.0, |v| {
+            v.parse().unwrap_or_else(|_| {
+                eprintln!("error: --t-end {v}: not a number of seconds");
+                std::process::exit(2)
+            })
+        })
+    };
+    let out = PathBuf::from(value("--out").unwrap_or_else(|| "runs/tsuji_bed".into()));
+    let mut scene = Scene::default();
+    scene.time.t_end = t_end;
+    if let Err(e) = scene.validate() {
+        eprintln!("error: {e}");
+        std::process::exit(2);
+    }
+    let started = std::time::Instant::now();
+    let (bed, fresh) = prepared_bed(&scene, &PathBuf::from("runs/beds"), fluidbed::dem::Par::Seq)
+        .unwrap_or_else(|e| {
+            eprintln!("error: bed preparation: {e}");
+            std::process::exit(1)
+        });
+    eprintln!(
+        "packed bed {} ({:.1} s); fluidizing {t_end} s of bed time with each drag model...",
+        if fresh {
+            "prepared"
+        } else {
+            "reused from runs/beds"
+        },
+        started.elapsed().as_secs_f64()
+    );
+    let results = Mutex::new(Vec::new());
+    let queue = Mutex::new(DragModel::SEED.to_vec());
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(3);
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| {
+                while let Some(model) = queue.lock().unwrap().pop() {
+                    let mut sc = scene.clone();
+                    sc.coupling.drag = model;
+                    let dir = out.join(model.to_string());
+                    let mut next_report = 0.5;
+                    let r = run_scene(
+                        &sc,
+                        bed.clone(),
+                        Some(&dir),
+                        fluidbed::dem::Par::Seq,
+                        |d, _| {
+                            if d.t >= next_report {
+                                eprintln!("  {model}: t = {:.1} s, dp = {:.0} Pa", d.t, d.dp);
+                                next_report += 0.5;
+                            }
+                        },
+                    );
+                    results.lock().unwrap().push((model, r));
+                }
+            });
         }
-        println!();
-        for i in 0..=12 {
-            let eps_g = 0.4 + 0.05 * i as f64;
-            let s = DragState::try_new(eps_g, slip, 4e-3, 1.205, 1.8e-5)
-                .expect("eps_g in (0, 1] and positive properties");
-            print!("{eps_g:>7.2}");
-            for m in DragModel::SEED {
-                print!("{:>12.4}", 1e3 * m.force_coefficient(&s) * slip);
+    });
+    let seed = |m: DragModel| match m {
+        DragModel::Gidaspow => (2.51, 2.45),
+        DragModel::DiFelice => (2.54, 2.90),
+        _ => (2.53, 2.80),
+    };
+    println!(
+        "\nSeed's Tsuji bed, {t_end} s of bed time (statistics after {} s)",
+        scene.time.t_startup
+    );
+    println!(
+        "{:<10} {:>10} {:>10} {:>9} {:>10} {:>12} {:>10}",
+        "model", "dp mean", "dp std", "f", "seed dp", "seed f", "wall"
+    );
+    println!(
+        "{:<10} {:>10} {:>10} {:>9} {:>10} {:>12} {:>10}",
+        "", "(kPa)", "(kPa)", "(Hz)", "(kPa)", "(Hz)", "(s)"
+    );
+    let mut results = results.into_inner().unwrap();
+    results.sort_by_key(|(m, _)| DragModel::SEED.iter().position(|x| x == m));
+    let mut failed = false;
+    for (m, r) in results {
+        match r {
+            Ok(s) => {
+                let (sdp, sf) = seed(m);
+                println!(
+                    "{:<10} {:>10.3} {:>10.3} {:>9} {:>10.2} {:>12.2} {:>10.0}",
+                    m.to_string(),
+                    s.dp_mean_pa / 1e3,
+                    s.dp_std_pa / 1e3,
+                    s.frequency_hz.map_or("-".into(), |f| format!("{f:.2}")),
+                    sdp,
+                    sf,
+                    s.wall_seconds
+                );
             }
-            println!();
+            Err(e) => {
+                failed = true;
+                println!("{m:<10} failed: {e}");
+            }
         }
+    }
+    println!(
+        "bed weight over the cross-section: 3.55 kPa; outputs in {}",
+        out.display()
+    );
+    if failed {
+        std::process::exit(1);
     }
 }

@@ -2,6 +2,7 @@
 
 mod drag;
 pub mod list;
+mod run;
 
 use clap::{Parser, Subcommand};
 
@@ -15,6 +16,13 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Fluidize a scene: prepares (or reuses) its packed bed, runs the coupled model and
+    /// writes the pressure drop, diagnostics and a summary.
+    Run(run::RunArgs),
+    /// Prepare a scene's packed bed (particles settled with no gas) into the beds folder.
+    Prepare(run::PrepareArgs),
+    /// Print the built-in scene (the seed's Tsuji bed) as TOML.
+    Scene,
     /// Tabulate drag correlations as CSV (model,eps_g,slip,re_p,beta,force).
     Drag(drag::DragArgs),
 }
@@ -30,6 +38,17 @@ pub enum CliError {
         /// What is wrong and what is allowed.
         message: String,
     },
+    /// A scene file that does not parse or validate.
+    #[error("{path}: {message}")]
+    Scene {
+        /// The file.
+        path: String,
+        /// What is wrong (key, value, range; or line and column).
+        message: String,
+    },
+    /// A simulation error.
+    #[error(transparent)]
+    Sim(bed_sim::SimError),
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
@@ -44,5 +63,8 @@ pub enum CliError {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Drag(a) => drag::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Prepare(a) => run::prepare(a),
+        Command::Scene => run::scene(),
     }
 }

@@ -78,7 +78,7 @@ pub enum DemError {
         /// The allowed range.
         allowed: &'static str,
     },
-    /// A particle starts overlapping a wall.
+    /// A particle starts more than 10 % of its radius inside a wall.
     #[error(
         "particle {index} at {pos:?} (radius {radius} m) starts inside wall {wall} (overlap {overlap} m)"
     )]

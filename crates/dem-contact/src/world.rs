@@ -132,7 +132,8 @@ const PAIR_CHUNK: usize = 1024;
 const MAX_WALLS: usize = 64;
 
 impl World {
-    /// Checks the settings and particles (none may start inside a wall), builds the
+    /// Checks the settings and particles (none may start more than 10 % of its radius
+    /// inside a wall), builds the
     /// neighbour list and computes the initial forces. The time step starts at
     /// [`World::suggested_dt`]`(20)`.
     pub fn try_new(
@@ -170,10 +171,12 @@ impl World {
                 allowed: "at most 64 active walls",
             });
         }
+        // A packed bed rests on its walls with small contact overlaps (~0.03 % of R under
+        // the seed's bed weight); more than 10 % of R is a particle placed inside.
         for i in 0..p.len() {
             for (wi, w) in walls.iter().enumerate() {
                 let overlap = p.radius[i] - w.distance(p.pos[i]);
-                if overlap > 0.0 {
+                if overlap > 0.1 * p.radius[i] {
                     return Err(DemError::InsideWall {
                         index: i,
                         pos: p.pos[i],

@@ -1,0 +1,483 @@
+//! The scene: every parameter of the seed's Tables 2–3 and every knob of the crates,
+//! read from TOML. The seed's Tsuji-type bed is [`Scene::default`].
+
+use coupling::{CouplingSettings, Formulation, Interpolation, PorosityScheme};
+use dem_contact::{ContactLaw, Dimension, Integrator};
+use drag_correlations::DragModel;
+use fv_gas::{Convection, Inlet, PressureForm};
+use serde::{Deserialize, Serialize};
+
+/// A whole simulation set-up. Units SI.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// The container.
+    pub bed: BedSpec,
+    /// The gas grid.
+    pub grid: GridSpec,
+    /// Gas properties and solver settings.
+    pub gas: GasSpec,
+    /// Inlets on the bottom wall.
+    pub inlets: Vec<Inlet>,
+    /// The particles and their start lattice.
+    pub particles: ParticleSpec,
+    /// The contact law (particle–particle and particle–wall).
+    pub contact: ContactLaw,
+    /// DEM numerics.
+    pub dem: DemSpec,
+    /// Gas–particle coupling.
+    pub coupling: CouplingSettings,
+    /// Time stepping and analysis window.
+    pub time: TimeSpec,
+    /// Bed preparation (seed §3.1).
+    pub preparation: PreparationSpec,
+}
+
+/// The container (m): the seed's 0.15 × 0.9 × 0.004 m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BedSpec {
+    /// Width along x (m).
+    pub width: f64,
+    /// Height along y (m).
+    pub height: f64,
+    /// Thickness along z (m).
+    pub thickness: f64,
+}
+
+/// Gas cells along x and y (and z for a 3D gas grid).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// Cells across the width.
+    pub nx: usize,
+    /// Cells up the height.
+    pub ny: usize,
+}
+
+/// Gas properties (the seed's Table 2) and solver settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GasSpec {
+    /// Temperature (K).
+    pub temperature: f64,
+    /// Absolute pressure at the outlet (Pa): with the temperature, gives the density.
+    pub outlet_pressure: f64,
+    /// Molar mass (kg/mol).
+    pub molar_mass: f64,
+    /// Dynamic viscosity (Pa s).
+    pub viscosity: f64,
+    /// PISO correctors per fluid step.
+    pub correctors: usize,
+    /// Convection scheme.
+    pub convection: Convection,
+    /// Pressure-gradient form of the gas momentum equation (set by the coupling's
+    /// formulation unless given).
+    #[serde(default)]
+    pub pressure_form: Option<PressureForm>,
+}
+
+/// The particles: a lattice of `nx × ny` equal spheres (seed §3.1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleSpec {
+    /// Columns of the start lattice.
+    pub nx: usize,
+    /// Rows of the start lattice.
+    pub ny: usize,
+    /// Lattice spacing (m).
+    pub spacing: f64,
+    /// Diameter (m).
+    pub diameter: f64,
+    /// Density (kg/m³).
+    pub density: f64,
+    /// Largest random start offset in x and y (m).
+    pub jitter: f64,
+    /// Seed of the offsets.
+    pub seed: u64,
+}
+
+/// DEM numerics.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemSpec {
+    /// Planar or 3D particle motion.
+    pub dimension: Dimension,
+    /// Time integrator.
+    pub integrator: Integrator,
+    /// DEM steps per binary collision time (`dt_dem ≤ t_c / n`).
+    pub steps_per_collision: f64,
+    /// Verlet skin in particle diameters.
+    pub skin_fraction: f64,
+}
+
+/// Time stepping.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// Fluid time step (s), the seed's 1e-5.
+    pub fluid_dt: f64,
+    /// End of the fluidization run (s of bed time).
+    pub t_end: f64,
+    /// Start-up excluded from the statistics (s); the seed's first fluctuation ends at
+    /// about 0.4 s.
+    pub t_startup: f64,
+}
+
+/// Bed preparation: fall with no gas until the translational kinetic energy is below
+/// `ke_threshold` after `t_min`, at most `t_max`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PreparationSpec {
+    /// Kinetic energy threshold (J).
+    pub ke_threshold: f64,
+    /// Earliest settle time (s).
+    pub t_min: f64,
+    /// Latest (s).
+    pub t_max: f64,
+}
+
+impl Default for Scene {
+    /// The seed's Tsuji-type bed (Tables 2 and 3): 2400 spheres of 4 mm and 2700 kg/m³
+    /// in a 0.15 × 0.9 × 0.004 m bed on 15 × 45 gas cells, a 10 mm central jet of
+    /// 48 m/s, linear contacts k_n = 1.28e5 N/m, e = 0.9, μ = 0.3, air at 293 K,
+    /// fluid step 1e-5 s, Gidaspow drag.
+    fn default() -> Self {
+        Self {
+            bed: BedSpec {
+                width: 0.15,
+                height: 0.9,
+                thickness: 0.004,
+            },
+            grid: GridSpec { nx: 15, ny: 45 },
+            gas: GasSpec {
+                temperature: 293.0,
+                outlet_pressure: 101_325.0,
+                molar_mass: fv_gas::AIR_MOLAR_MASS,
+                viscosity: 1.8e-5,
+                correctors: 2,
+                convection: Convection::VanLeer,
+                pressure_form: None,
+            },
+            inlets: vec![Inlet::new(0.07, 0.08, 48.0)],
+            particles: ParticleSpec {
+                nx: 30,
+                ny: 80,
+                spacing: 0.005,
+                diameter: 0.004,
+                density: 2700.0,
+                jitter: 0.0004,
+                seed: 15_485_863,
+            },
+            contact: ContactLaw::seed(),
+            dem: DemSpec {
+                dimension: Dimension::Planar,
+                integrator: Integrator::VelocityVerlet,
+                steps_per_collision: 20.0,
+                skin_fraction: 0.25,
+            },
+            coupling: CouplingSettings {
+                drag: DragModel::Gidaspow,
+                porosity: PorosityScheme::CloudInCell,
+                eps_min: 0.3,
+                interpolation: Interpolation::Linear,
+                formulation: Formulation::Seed,
+            },
+            time: TimeSpec {
+                fluid_dt: 1e-5,
+                t_end: 3.0,
+                t_startup: 0.4,
+            },
+            preparation: PreparationSpec {
+                ke_threshold: 1e-7,
+                t_min: 0.2,
+                t_max: 1.5,
+            },
+        }
+    }
+}
+
+/// A scene that cannot run, with the key, the value and what is allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// TOML that does not parse or does not fit the scene (line and column included).
+    #[error("scene file: {0}")]
+    Parse(String),
+    /// A value out of range.
+    #[error("{key} = {value} is out of range: {allowed}")]
+    Range {
+        /// The key, e.g. `particles.diameter`.
+        key: &'static str,
+        /// The value given.
+        value: String,
+        /// The allowed range and why.
+        allowed: String,
+    },
+}
+
+fn range(
+    ok: bool,
+    key: &'static str,
+    value: impl std::fmt::Display,
+    allowed: impl Into<String>,
+) -> Result<(), SceneError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SceneError::Range {
+            key,
+            value: value.to_string(),
+            allowed: allowed.into(),
+        })
+    }
+}
+
+impl Scene {
+    /// Parses TOML (unknown keys refused) and validates.
+    pub fn from_toml(text: &str) -> Result<Self, SceneError> {
+        let s: Scene = toml::from_str(text).map_err(|e| SceneError::Parse(e.to_string()))?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// The scene as TOML.
+    #[must_use]
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("a scene serialises")
+    }
+
+    /// Checks every value's range and the consistency of the geometry.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let b = &self.bed;
+        for (key, v) in [
+            ("bed.width", b.width),
+            ("bed.height", b.height),
+            ("bed.thickness", b.thickness),
+        ] {
+            range(v.is_finite() && v > 0.0, key, v, "> 0 m")?;
+        }
+        let g = &self.grid;
+        range(
+            (1..=4096).contains(&g.nx),
+            "grid.nx",
+            g.nx,
+            "1 to 4096 cells",
+        )?;
+        range(
+            (1..=4096).contains(&g.ny),
+            "grid.ny",
+            g.ny,
+            "1 to 4096 cells",
+        )?;
+        let p = &self.particles;
+        range(
+            p.diameter.is_finite() && p.diameter > 0.0,
+            "particles.diameter",
+            p.diameter,
+            "> 0 m",
+        )?;
+        range(
+            p.density.is_finite() && p.density > 0.0,
+            "particles.density",
+            p.density,
+            "> 0 kg/m^3",
+        )?;
+        range(
+            p.nx * p.ny > 0,
+            "particles.nx",
+            p.nx * p.ny,
+            "at least one particle",
+        )?;
+        range(
+            p.spacing >= p.diameter,
+            "particles.spacing",
+            p.spacing,
+            format!(
+                ">= the diameter {} m, so that the start lattice has no overlaps",
+                p.diameter
+            ),
+        )?;
+        range(
+            p.jitter >= 0.0 && p.jitter < 0.5 * (p.spacing - p.diameter) + 1e-15,
+            "particles.jitter",
+            p.jitter,
+            format!(
+                "in [0, (spacing - diameter)/2 = {}] m, so no two spheres start overlapping",
+                0.5 * (p.spacing - p.diameter)
+            ),
+        )?;
+        let need_w = p.nx as f64 * p.spacing;
+        range(
+            need_w <= b.width * (1.0 + 1e-12),
+            "particles.nx",
+            p.nx,
+            format!("the lattice is {need_w} m wide; the bed is {} m", b.width),
+        )?;
+        let need_h = p.ny as f64 * p.spacing;
+        range(
+            need_h <= b.height,
+            "particles.ny",
+            p.ny,
+            format!("the lattice is {need_h} m high; the bed is {} m", b.height),
+        )?;
+        range(
+            p.diameter <= b.thickness * (1.0 + 1e-12),
+            "particles.diameter",
+            p.diameter,
+            format!(
+                "<= bed.thickness {} m (a sphere must fit through the thickness)",
+                b.thickness
+            ),
+        )?;
+        let (dx, dy) = (b.width / g.nx as f64, b.height / g.ny as f64);
+        range(
+            dx.min(dy) >= p.diameter,
+            "grid.nx/ny",
+            format!("{dx:.4} x {dy:.4} m cells"),
+            format!(
+                "cells at least one particle diameter ({} m) across: the volume-averaged equations need several particles per cell (Wang et al. 2009 recommend about 3 d)",
+                p.diameter
+            ),
+        )?;
+        for inlet in &self.inlets {
+            range(
+                inlet.x_min >= 0.0 && inlet.x_max <= b.width && inlet.x_min < inlet.x_max,
+                "inlets.x_min/x_max",
+                format!("[{}, {}]", inlet.x_min, inlet.x_max),
+                format!(
+                    "0 <= x_min < x_max <= bed.width = {} m (the orifice must lie on the bottom wall)",
+                    b.width
+                ),
+            )?;
+            let face_centres = (0..g.nx).filter(|&i| {
+                let x = (i as f64 + 0.5) * dx;
+                x >= inlet.x_min && x <= inlet.x_max
+            });
+            range(
+                face_centres.count() > 0,
+                "inlets.x_min/x_max",
+                format!("[{}, {}]", inlet.x_min, inlet.x_max),
+                format!("an inlet must cover at least one cell centre ({dx} m cells)"),
+            )?;
+            range(
+                inlet.velocity.is_finite() && inlet.velocity >= 0.0,
+                "inlets.velocity",
+                inlet.velocity,
+                ">= 0 m/s",
+            )?;
+        }
+        let gs = &self.gas;
+        range(
+            gs.temperature > 0.0,
+            "gas.temperature",
+            gs.temperature,
+            "> 0 K",
+        )?;
+        range(
+            gs.outlet_pressure > 0.0,
+            "gas.outlet_pressure",
+            gs.outlet_pressure,
+            "> 0 Pa (absolute)",
+        )?;
+        range(
+            gs.molar_mass > 0.0,
+            "gas.molar_mass",
+            gs.molar_mass,
+            "> 0 kg/mol",
+        )?;
+        range(
+            gs.viscosity > 0.0,
+            "gas.viscosity",
+            gs.viscosity,
+            "> 0 Pa s",
+        )?;
+        range(
+            (1..=10).contains(&gs.correctors),
+            "gas.correctors",
+            gs.correctors,
+            "1 to 10",
+        )?;
+        let d = &self.dem;
+        range(
+            d.steps_per_collision >= 5.0,
+            "dem.steps_per_collision",
+            d.steps_per_collision,
+            ">= 5 (t_c/5 is the stability limit)",
+        )?;
+        range(
+            d.skin_fraction > 0.0 && d.skin_fraction <= 2.0,
+            "dem.skin_fraction",
+            d.skin_fraction,
+            "(0, 2]",
+        )?;
+        self.contact.prepare().map_err(|e| SceneError::Range {
+            key: "contact",
+            value: format!("{:?}", self.contact),
+            allowed: e.to_string(),
+        })?;
+        let c = &self.coupling;
+        range(
+            c.eps_min > 0.0 && c.eps_min < 1.0,
+            "coupling.eps_min",
+            c.eps_min,
+            "(0, 1)",
+        )?;
+        let t = &self.time;
+        range(
+            t.fluid_dt > 0.0 && t.fluid_dt <= 1e-3,
+            "time.fluid_dt",
+            t.fluid_dt,
+            "(0, 1e-3] s",
+        )?;
+        range(t.t_end > 0.0, "time.t_end", t.t_end, "> 0 s")?;
+        range(
+            t.t_startup >= 0.0 && t.t_startup < t.t_end,
+            "time.t_startup",
+            t.t_startup,
+            format!("[0, t_end = {})", t.t_end),
+        )?;
+        let pr = &self.preparation;
+        range(
+            pr.ke_threshold > 0.0,
+            "preparation.ke_threshold",
+            pr.ke_threshold,
+            "> 0 J",
+        )?;
+        range(
+            pr.t_max > pr.t_min && pr.t_min >= 0.0,
+            "preparation.t_max",
+            pr.t_max,
+            format!("> t_min = {}", pr.t_min),
+        )?;
+        Ok(())
+    }
+
+    /// Gas density from the ideal gas law at the outlet pressure and temperature.
+    #[must_use]
+    pub fn gas_density(&self) -> f64 {
+        fv_gas::ideal_gas_density(
+            self.gas.outlet_pressure,
+            self.gas.temperature,
+            self.gas.molar_mass,
+        )
+    }
+
+    /// A hash of everything that shapes the packed bed (container, particles, contact
+    /// law, DEM numerics, preparation), to key the prepared bed file.
+    #[must_use]
+    pub fn bed_key(&self) -> String {
+        let shaping = serde_json::to_string(&(
+            self.bed,
+            self.particles,
+            self.contact,
+            self.dem,
+            self.preparation,
+        ))
+        .expect("serialises");
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        for b in shaping.bytes() {
+            h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+        format!("{h:016x}")
+    }
+}

@@ -1,0 +1,296 @@
+//! The coupled time loop (seed §2.4) and bed preparation (§3.1).
+
+use crate::{Scene, SimError};
+use coupling::{Coupler, Formulation, ParticleFluid};
+use dem_contact::bed::{Lattice, measure, settle};
+use dem_contact::{Par, Particles, Wall, World, WorldSettings};
+use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, PressureForm, Top};
+
+/// What one fluid step produced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Diagnostics {
+    /// Bed time after the step (s).
+    pub t: f64,
+    /// Bed pressure drop: mean gas pressure of the bottom row of cells minus that of the
+    /// top row (Pa), as the seed defines it (§3.4).
+    pub dp: f64,
+    /// Mass imbalance of the gas step (relative).
+    pub mass_residual: f64,
+}
+
+/// The packed bed of a scene's preparation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PreparedBed {
+    /// The particles at rest, in id order.
+    pub particles: Particles,
+    /// When the kinetic energy fell below the threshold (s).
+    pub settle_time: f64,
+    /// Whether it did before `t_max`.
+    pub settled: bool,
+}
+
+fn world_settings(scene: &Scene) -> WorldSettings {
+    let mut s = WorldSettings::new(scene.contact, scene.dem.dimension)
+        .with_integrator(scene.dem.integrator);
+    s.skin_fraction = scene.dem.skin_fraction;
+    s
+}
+
+fn walls(scene: &Scene) -> Vec<Wall> {
+    Wall::boxed(
+        [0.0; 3],
+        [scene.bed.width, scene.bed.height, scene.bed.thickness],
+    )
+}
+
+/// Sets the DEM step to the largest `fluid_dt / n` not above `t_c / steps_per_collision`;
+/// returns `n`, the sub-steps per fluid step.
+fn set_dem_dt(world: &mut World, scene: &Scene) -> Result<usize, SimError> {
+    let target = world.collision_time() / scene.dem.steps_per_collision;
+    let n = (scene.time.fluid_dt / target).ceil().max(1.0) as usize;
+    world.set_dt(scene.time.fluid_dt / n as f64)?;
+    Ok(n)
+}
+
+/// The seed's bed preparation: the lattice falls with no gas until settled.
+pub fn prepare(scene: &Scene, par: Par) -> Result<PreparedBed, SimError> {
+    let ps = &scene.particles;
+    let lattice = Lattice {
+        nx: ps.nx,
+        ny: ps.ny,
+        spacing: ps.spacing,
+        z: 0.5 * scene.bed.thickness,
+        radius: 0.5 * ps.diameter,
+        density: ps.density,
+        jitter: ps.jitter,
+        seed: ps.seed,
+    };
+    let mut world = World::try_new(lattice.build()?, walls(scene), world_settings(scene))?;
+    set_dem_dt(&mut world, scene)?;
+    let pr = &scene.preparation;
+    let (settle_time, settled) =
+        settle(&mut world, pr.ke_threshold, pr.t_min, pr.t_max, 1000, par)?;
+    Ok(PreparedBed {
+        particles: in_id_order(world.particles()),
+        settle_time,
+        settled,
+    })
+}
+
+/// The particles sorted by id, forces cleared.
+#[must_use]
+pub fn in_id_order(p: &Particles) -> Particles {
+    let mut order: Vec<usize> = (0..p.len()).collect();
+    order.sort_by_key(|&i| p.id[i]);
+    let mut q = Particles::default();
+    for &i in &order {
+        q.id.push(p.id[i]);
+        q.pos.push(p.pos[i]);
+        q.vel.push(p.vel[i]);
+        q.omega.push(p.omega[i]);
+        q.radius.push(p.radius[i]);
+        q.mass.push(p.mass[i]);
+        q.f_ext.push([0.0; 3]);
+        q.f_contact.push([0.0; 3]);
+        q.torque.push([0.0; 3]);
+    }
+    q
+}
+
+/// A coupled CFD–DEM simulation of one scene.
+#[derive(Debug)]
+pub struct Simulation {
+    scene: Scene,
+    world: World,
+    gas: GasSolver,
+    coupler: Coupler,
+    eps: Vec<f64>,
+    pf: ParticleFluid,
+    ex: Exchange,
+    forces: Vec<[f64; 3]>,
+    substeps: usize,
+    t: f64,
+    steps: u64,
+    par: Par,
+}
+
+impl Simulation {
+    /// Sets up the gas at rest around the `packed` bed.
+    pub fn try_new(scene: &Scene, packed: Particles, par: Par) -> Result<Self, SimError> {
+        scene.validate()?;
+        let mut world = World::try_new(packed, walls(scene), world_settings(scene))?;
+        let substeps = set_dem_dt(&mut world, scene)?;
+        let grid = Grid::planar(
+            scene.grid.nx,
+            scene.grid.ny,
+            scene.bed.width,
+            scene.bed.height,
+            scene.bed.thickness,
+        )?;
+        let pressure_form = scene
+            .gas
+            .pressure_form
+            .unwrap_or(match scene.coupling.formulation {
+                Formulation::Seed => PressureForm::Gradient,
+                Formulation::PressureGradient => PressureForm::PorosityWeighted,
+            });
+        let settings = GasSettings {
+            rho: scene.gas_density(),
+            mu: scene.gas.viscosity,
+            gravity: [0.0, -9.81, 0.0],
+            pressure_form,
+            convection: scene.gas.convection,
+            correctors: scene.gas.correctors,
+            max_courant: 0.5,
+        };
+        let bc = Boundaries {
+            inlets: scene.inlets.clone(),
+            top: Top::Outlet { pressure: 0.0 },
+        };
+        let mut gas = GasSolver::try_new(grid, settings, bc)?;
+        let coupler = Coupler::try_new(grid, scene.coupling)?;
+        let mut eps = vec![1.0; grid.cells()];
+        coupler.porosity(world.particles(), &mut eps);
+        gas.set_porosity(&eps)?;
+        let n = world.particles().len();
+        let mut sim = Self {
+            scene: scene.clone(),
+            world,
+            gas,
+            coupler,
+            eps,
+            pf: ParticleFluid::default(),
+            ex: Exchange::none(grid.cells()),
+            forces: vec![[0.0; 3]; n],
+            substeps,
+            t: 0.0,
+            steps: 0,
+            par,
+        };
+        sim.update_drag();
+        Ok(sim)
+    }
+
+    /// Drag on the particles from the current gas and particle state, held over the
+    /// next DEM sub-steps.
+    fn update_drag(&mut self) {
+        let p = self.world.particles();
+        self.coupler
+            .particle_fluid(&self.gas, &self.eps, p, &mut self.pf);
+        self.coupler
+            .forces(&self.gas, &self.pf, p, &mut self.forces);
+        self.world
+            .external_forces_mut()
+            .copy_from_slice(&self.forces);
+    }
+
+    /// One fluid step: porosity and exchange from the particles, one gas step, the drag
+    /// from the new gas field, then the DEM sub-steps with it held (seed §2.4).
+    pub fn step(&mut self) -> Result<Diagnostics, SimError> {
+        let dt = self.scene.time.fluid_dt;
+        {
+            let p = self.world.particles();
+            self.coupler.porosity(p, &mut self.eps);
+            self.coupler
+                .particle_fluid(&self.gas, &self.eps, p, &mut self.pf);
+            self.coupler.exchange(&self.gas, &self.pf, p, &mut self.ex);
+        }
+        let report = self
+            .gas
+            .step(dt, &self.eps, &self.ex)
+            .map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
+        self.update_drag();
+        if let Some(i) = self
+            .forces
+            .iter()
+            .position(|f| !f.iter().all(|x| x.is_finite()))
+        {
+            return Err(SimError::NonFinite {
+                step: self.steps,
+                t: self.t,
+                what: format!(
+                    "drag force on particle id {} at {:?} (porosity there {}, gas velocity {:?})",
+                    self.world.particles().id[i],
+                    self.world.particles().pos[i],
+                    self.pf.eps[i],
+                    self.pf.u_g[i]
+                ),
+                cause: "a gas velocity or porosity out of range: check the time steps and eps_min",
+            });
+        }
+        for _ in 0..self.substeps {
+            self.world
+                .step(self.par)
+                .map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
+        }
+        self.t += dt;
+        self.steps += 1;
+        Ok(Diagnostics {
+            t: self.t,
+            dp: self.pressure_drop(),
+            mass_residual: report.mass_residual,
+        })
+    }
+
+    /// Mean gas pressure of the bottom row of cells minus that of the top row (Pa).
+    #[must_use]
+    pub fn pressure_drop(&self) -> f64 {
+        let g = self.gas.grid();
+        let p = self.gas.pressure();
+        let row = |j: usize| (0..g.n[0]).map(|i| p[g.cell(i, j, 0)]).sum::<f64>() / g.n[0] as f64;
+        row(0) - row(g.n[1] - 1)
+    }
+
+    /// Mean of the column tops of the bed (m), as [`dem_contact::bed::measure`].
+    #[must_use]
+    pub fn bed_height(&self) -> f64 {
+        measure(
+            self.world.particles(),
+            self.scene.bed.width,
+            self.scene.bed.thickness,
+        )
+        .height_surface
+    }
+
+    /// Kinetic energy of the particles (J).
+    #[must_use]
+    pub fn kinetic_energy(&self) -> f64 {
+        self.world.particles().kinetic_energy()
+    }
+
+    /// Bed time (s).
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// DEM sub-steps per fluid step.
+    #[must_use]
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// The DEM world.
+    #[must_use]
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The gas.
+    #[must_use]
+    pub fn gas(&self) -> &GasSolver {
+        &self.gas
+    }
+
+    /// The cell porosity of the last step.
+    #[must_use]
+    pub fn porosity(&self) -> &[f64] {
+        &self.eps
+    }
+
+    /// The scene.
+    #[must_use]
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+}

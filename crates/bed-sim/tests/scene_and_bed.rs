@@ -1,0 +1,130 @@
+//! Scene validation, and a short coupled run of a small fluidized bed.
+
+use bed_sim::{Scene, SceneError, Simulation, prepare};
+use dem_contact::Par;
+use fv_gas::Inlet;
+
+#[test]
+fn the_seed_scene_validates_and_round_trips() {
+    let s = Scene::default();
+    s.validate().unwrap();
+    let back = Scene::from_toml(&s.to_toml()).unwrap();
+    assert_eq!(back, s);
+    assert!(
+        (s.gas_density() - 1.2047).abs() < 1e-3,
+        "{}",
+        s.gas_density()
+    );
+    // The bed key follows the bed-shaping settings only.
+    let mut other = s.clone();
+    other.coupling.drag = drag_correlations::DragModel::Ehkl;
+    other.time.t_end = 20.0;
+    assert_eq!(other.bed_key(), s.bed_key());
+    other.particles.seed += 1;
+    assert_ne!(other.bed_key(), s.bed_key());
+}
+
+fn error_of(edit: impl Fn(&mut Scene)) -> String {
+    let mut s = Scene::default();
+    edit(&mut s);
+    s.validate().unwrap_err().to_string()
+}
+
+#[test]
+fn bad_scenes_name_the_key_the_value_and_the_range() {
+    let e = error_of(|s| s.particles.diameter = -0.004);
+    assert!(
+        e.contains("particles.diameter") && e.contains("-0.004") && e.contains("> 0"),
+        "{e}"
+    );
+    let e = error_of(|s| s.grid.nx = 60);
+    assert!(e.contains("grid.nx/ny") && e.contains("diameter"), "{e}");
+    let e = error_of(|s| s.inlets = vec![Inlet::new(0.14, 0.16, 48.0)]);
+    assert!(e.contains("inlets") && e.contains("bottom wall"), "{e}");
+    let e = error_of(|s| s.particles.nx = 40);
+    assert!(e.contains("particles.nx") && e.contains("wide"), "{e}");
+    let e = error_of(|s| s.time.fluid_dt = 0.0);
+    assert!(e.contains("time.fluid_dt"), "{e}");
+    let e = error_of(|s| s.coupling.eps_min = 1.5);
+    assert!(
+        e.contains("coupling.eps_min") && e.contains("(0, 1)"),
+        "{e}"
+    );
+    let e = error_of(|s| {
+        if let dem_contact::ContactLaw::Linear(l) = &mut s.contact {
+            l.restitution = 1.5;
+        }
+    });
+    assert!(e.contains("restitution") && e.contains("(0, 1]"), "{e}");
+}
+
+#[test]
+fn toml_errors_have_line_and_column_and_unknown_keys_are_refused() {
+    let text = Scene::default()
+        .to_toml()
+        .replace("nx = 15", "nx = 15\nnz = 3");
+    let e = Scene::from_toml(&text).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        matches!(e, SceneError::Parse(_)) && msg.contains("nz") && msg.contains("line"),
+        "{msg}"
+    );
+    let e = Scene::from_toml("[bed]\nwidth = ").unwrap_err().to_string();
+    assert!(e.contains("line 2"), "{e}");
+}
+
+#[test]
+fn a_bed_fluidized_above_u_mf_carries_its_weight() {
+    // 300 spheres of 4 mm (the seed's particles) in a 6 cm wide, 0.3 m high bed on
+    // 10 x 20 mm cells, a uniform 2.6 m/s superficial inflow over the whole bottom
+    // (u_mf of these particles is 1.7-1.9 m/s, seed Table 4): a fluidized bed's pressure
+    // drop is its weight per area. The seed's Δp is measured between the bottom and top
+    // rows of cell centres, so the particles below the bottom row's centres (y < 10 mm,
+    // 13 % of this small bed) are not weighed by it: the reference is the weight of the
+    // particles above that line, averaged over the same window.
+    let mut s = Scene::default();
+    s.bed.width = 0.06;
+    s.bed.height = 0.3;
+    s.grid.nx = 6;
+    s.grid.ny = 15;
+    s.particles.nx = 12;
+    s.particles.ny = 25;
+    s.inlets = vec![Inlet::new(0.0, 0.06, 2.6)];
+    s.preparation.t_min = 0.15;
+    s.time.t_end = 0.8;
+    s.time.t_startup = 0.15;
+    s.validate().unwrap();
+    let bed = prepare(&s, Par::Seq).unwrap();
+    assert!(bed.settled, "the small bed settles");
+    let n = bed.particles.len();
+    let weight = bed.particles.mass.iter().sum::<f64>() * 9.81 / (0.06 * 0.004);
+    let mut sim = Simulation::try_new(&s, bed.particles, Par::Seq).unwrap();
+    let mut dp = Vec::new();
+    let mut above = Vec::new();
+    while sim.time() < s.time.t_end {
+        let d = sim.step().unwrap();
+        assert!(d.mass_residual < 1e-9);
+        if d.t > s.time.t_startup {
+            dp.push(d.dp);
+            let p = sim.world().particles();
+            let w: f64 = (0..p.len())
+                .filter(|&i| p.pos[i][1] > 0.01)
+                .map(|i| p.mass[i])
+                .sum::<f64>()
+                * 9.81
+                / (0.06 * 0.004);
+            above.push(w);
+        }
+    }
+    let (mean, _) = bed_sim::analysis::mean_std(&dp);
+    let (w_above, _) = bed_sim::analysis::mean_std(&above);
+    assert_eq!(n, 300);
+    assert!(
+        (mean / w_above - 1.0).abs() < 0.10,
+        "dp {mean} Pa vs weight above the bottom row {w_above} Pa"
+    );
+    assert!(
+        mean < weight && mean > 0.75 * weight,
+        "dp {mean} Pa vs total weight {weight} Pa"
+    );
+}
