@@ -9,7 +9,7 @@
 //! cargo run --release --example tsuji_bed -- --t-end 5 --out runs/tsuji
 //! ```
 //! Each model's run goes to `OUT/<model>/` (pressure_drop.csv, diagnostics.csv,
-//! summary.json). The three runs share the machine's cores (one thread each).
+//! summary.json). The three runs go concurrently, one thread each.
 
 use fluidbed::drag::DragModel;
 use fluidbed::sim::{Scene, prepared_bed, run_scene};

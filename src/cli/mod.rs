@@ -2,6 +2,7 @@
 
 mod drag;
 pub mod list;
+mod report;
 mod run;
 
 use clap::{Parser, Subcommand};
@@ -23,6 +24,9 @@ enum Command {
     Prepare(run::PrepareArgs),
     /// Print the built-in scene (the seed's Tsuji bed) as TOML.
     Scene,
+    /// Statistics of a finished run's pressure drop: mean, std, dominant frequency and
+    /// the largest one-step jump.
+    Report(report::ReportArgs),
     /// Tabulate drag correlations as CSV (model,eps_g,slip,re_p,beta,force).
     Drag(drag::DragArgs),
 }
@@ -66,5 +70,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Run(a) => run::run(a),
         Command::Prepare(a) => run::prepare(a),
         Command::Scene => run::scene(),
+        Command::Report(a) => report::report(a),
     }
 }

@@ -26,9 +26,17 @@ pub struct SceneArgs {
     /// Normal spring stiffness k_n in N/m (linear contact law only).
     #[arg(long)]
     kn: Option<f64>,
+    /// Porosity scheme, overriding the scene's: centre-count (the seed's eq. 6) or
+    /// cloud-in-cell.
+    #[arg(long)]
+    porosity: Option<String>,
     /// Folder of prepared beds, shared between runs.
     #[arg(long, default_value = "runs/beds")]
     beds: PathBuf,
+    /// Start from this prepared bed file (as written by `fluidbed prepare`) instead of
+    /// the scene's own, e.g. to fluidize the realistic packed bed with e = 1, mu = 0.
+    #[arg(long)]
+    bed: Option<PathBuf>,
     /// Threads for the particle phase (results are identical for any count).
     #[arg(long, default_value_t = 1)]
     threads: usize,
@@ -57,6 +65,18 @@ impl SceneArgs {
         }
         if let Some(t) = self.t_end {
             scene.time.t_end = t;
+        }
+        if let Some(p) = &self.porosity {
+            scene.coupling.porosity = match p.as_str() {
+                "centre-count" => coupling::PorosityScheme::CentreCount,
+                "cloud-in-cell" => coupling::PorosityScheme::CloudInCell,
+                other => {
+                    return Err(bad(
+                        "--porosity",
+                        format!("'{other}': expected centre-count or cloud-in-cell"),
+                    ));
+                }
+            };
         }
         use dem_contact::ContactLaw;
         match &mut scene.contact {
@@ -146,7 +166,14 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
             message: e.to_string(),
         })?;
     pool.install(|| {
-        let (bed, fresh) = prepared_bed(&scene, &a.scene.beds, par).map_err(CliError::Sim)?;
+        let (bed, fresh) = match &a.scene.bed {
+            Some(path) => (
+                bed_sim::io::read_particles(path, scene.particles.density)
+                    .map_err(CliError::Sim)?,
+                false,
+            ),
+            None => prepared_bed(&scene, &a.scene.beds, par).map_err(CliError::Sim)?,
+        };
         eprintln!(
             "bed {}: {} particles; running {} s of bed time with {}",
             if fresh { "prepared" } else { "reused" },

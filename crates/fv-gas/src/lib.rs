@@ -21,7 +21,8 @@
 //! pressure–velocity decoupling, and its face velocities are the mass fluxes themselves,
 //! so continuity holds to the pressure solver's precision. Convection is explicit with a
 //! van Leer TVD reconstruction (or first-order upwind), the Laplacian part of the viscous
-//! stress and the exchange coefficient `A` are implicit, the rest of eq. 5 explicit. Each
+//! stress and the exchange coefficient `A` are implicit, the rest of eq. 5
+//! (`∇·(eps mu (∇u)ᵀ) − 2/3 ∇(eps mu ∇·u)`) explicit. Each
 //! step: a momentum predictor (Gauss–Seidel on the implicit system), then PISO correctors,
 //! each recomputing the explicit neighbour sum `H(u)` and solving the pressure equation
 //! with faer's sparse Cholesky (symbolic factorisation once per grid).

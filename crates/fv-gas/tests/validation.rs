@@ -215,3 +215,35 @@ fn bad_input_is_refused_with_the_limit() {
     assert!(err.to_string().contains("inlet"), "{err}");
     assert!(Grid::planar(0, 45, 0.15, 0.9, 0.004).is_err());
 }
+
+#[test]
+fn three_d_channel_conserves_mass_and_is_symmetric() {
+    // A 3D grid (front and back walls no-slip): uniform inflow over the bottom, air.
+    let grid = Grid::spatial([6, 20, 4], [0.06, 0.4, 0.04]).unwrap();
+    let bc = Boundaries {
+        inlets: vec![Inlet::new(0.0, 0.06, 0.05)],
+        top: Top::Outlet { pressure: 0.0 },
+    };
+    let mut gas = GasSolver::try_new(grid, GasSettings::air(), bc).unwrap();
+    let n = grid.cells();
+    let (eps, none) = (vec![1.0; n], Exchange::none(n));
+    for _ in 0..400 {
+        let rep = gas.step(0.02, &eps, &none).unwrap();
+        assert!(rep.mass_residual < 1e-10, "{}", rep.mass_residual);
+    }
+    // The exit flux equals the inlet flux, and the profile is symmetric in x and in z.
+    let v = |i: usize, k: usize| gas.cell_velocity(grid.cell(i, 19, k))[1];
+    let exit: f64 = (0..6)
+        .flat_map(|i| (0..4).map(move |k| (i, k)))
+        .map(|(i, k)| v(i, k))
+        .sum::<f64>()
+        / 24.0;
+    assert!((exit / 0.05 - 1.0).abs() < 1e-9, "{exit}");
+    for i in 0..3 {
+        for k in 0..2 {
+            assert!((v(i, k) - v(5 - i, k)).abs() < 1e-9 && (v(i, k) - v(i, 3 - k)).abs() < 1e-9);
+        }
+    }
+    // No-slip on the front and back walls: the wall-adjacent cells are slower.
+    assert!(v(2, 0) < v(2, 1));
+}
