@@ -67,3 +67,91 @@ fn out_of_range_porosity_names_the_option() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("--eps-g") && err.contains("1.2") && err.contains("(0, 1]"));
 }
+
+/// A tiny scene: 300 of the seed's particles in a 6 cm bed, a jet, 0.05 s.
+fn tiny_scene() -> String {
+    let o = fluidbed(&["scene"]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    text.replace("width = 0.15", "width = 0.06")
+        .replace("height = 0.9", "height = 0.3")
+        .replace("nx = 15", "nx = 6")
+        .replace("ny = 45", "ny = 15")
+        .replace("nx = 30", "nx = 12")
+        .replace("ny = 80", "ny = 25")
+        .replace("x_min = 0.07", "x_min = 0.025")
+        .replace("x_max = 0.08", "x_max = 0.035")
+        .replace("t_end = 3.0", "t_end = 0.05")
+        .replace("t_startup = 0.4", "t_startup = 0.01")
+        .replace("t_min = 0.2", "t_min = 0.15")
+}
+
+#[test]
+fn run_writes_every_output_and_report_reads_it() {
+    let dir = std::env::temp_dir().join(format!("fluidbed-cli-run-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("tiny.toml");
+    std::fs::write(&scene, tiny_scene()).unwrap();
+    let out = dir.join("out");
+    let beds = dir.join("beds");
+    let args = [
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--beds",
+        beds.to_str().unwrap(),
+    ];
+    let o = fluidbed(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["dp_mean_pa"].as_f64().unwrap().is_finite());
+    assert!((summary["t_end"].as_f64().unwrap() - 0.05).abs() < 1e-9);
+    let dp = std::fs::read_to_string(out.join("pressure_drop.csv")).unwrap();
+    let rows: Vec<&str> = dp.lines().collect();
+    assert_eq!(rows[0], "t,dp");
+    assert_eq!(rows.len(), 1 + 5000);
+    for r in &rows[1..] {
+        let v: Vec<f64> = r.split(',').map(|x| x.parse().unwrap()).collect();
+        assert!(v.len() == 2 && v[1].is_finite());
+    }
+    let diag = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
+    assert!(diag.starts_with("t,dp,bed_height,kinetic_energy,mass_residual\n"));
+    assert_eq!(diag.lines().count(), 1 + 50);
+    let finals = std::fs::read_to_string(out.join("final_particles.csv")).unwrap();
+    assert_eq!(finals.lines().count(), 1 + 300);
+    // The prepared bed was saved and is reused by the next run.
+    assert_eq!(std::fs::read_dir(&beds).unwrap().count(), 1);
+    // A folder holding a run is not overwritten without --force.
+    let o = fluidbed(&args);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+    let r = fluidbed(&["report", out.to_str().unwrap(), "--t-startup", "0.01"]);
+    assert!(r.status.success());
+    let rep: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(rep["rows"].as_u64(), Some(5000));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_bad_scene_names_the_key() {
+    let dir = std::env::temp_dir().join(format!("fluidbed-cli-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("bad.toml");
+    std::fs::write(
+        &scene,
+        tiny_scene().replace("diameter = 0.004", "diameter = 0.03"),
+    )
+    .unwrap();
+    let o = fluidbed(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        dir.join("o").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("particles.") && err.contains("0.03"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

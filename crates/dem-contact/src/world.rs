@@ -5,7 +5,7 @@
 // which particle each access belongs to.
 #![allow(clippy::needless_range_loop)]
 
-use crate::law::ContactModel;
+use crate::law::{ContactModel, HertzLaw, LinearLaw, Respond};
 use crate::neighbours::NeighbourList;
 use crate::{ContactLaw, DemError, Par, Particles, Wall};
 use rayon::prelude::*;
@@ -381,6 +381,17 @@ impl World {
     }
 
     fn step_dim<const D3: bool>(&mut self, par: Par) -> Result<(), DemError> {
+        match self.model {
+            ContactModel::Linear { friction, .. } => {
+                self.step_law::<D3, _>(par, LinearLaw { friction })
+            }
+            ContactModel::HertzMindlin { friction, .. } => {
+                self.step_law::<D3, _>(par, HertzLaw { friction })
+            }
+        }
+    }
+
+    fn step_law<const D3: bool, L: Respond>(&mut self, par: Par, law: L) -> Result<(), DemError> {
         let dt = self.dt;
         let bad = match self.settings.integrator {
             Integrator::VelocityVerlet => {
@@ -388,13 +399,13 @@ impl World {
                 if moved {
                     self.rebuild();
                 }
-                self.pair_forces::<D3>(par);
-                self.gather::<D3>(par, 0.5 * dt);
+                self.pair_forces::<D3, L>(par, law);
+                self.gather::<D3, L>(par, 0.5 * dt, law);
                 bad
             }
             Integrator::Euler => {
-                self.pair_forces::<D3>(par);
-                self.gather::<D3>(par, 0.0);
+                self.pair_forces::<D3, L>(par, law);
+                self.gather::<D3, L>(par, 0.0, law);
                 let (moved, bad) = self.kick_drift::<D3>(par, dt, dt);
                 if moved {
                     self.rebuild();
@@ -540,14 +551,15 @@ impl World {
         if self.kin_stale {
             self.fill_kin();
         }
+        let model = self.model;
         match self.settings.dimension {
             Dimension::Planar => {
-                self.pair_forces::<false>(par);
-                self.gather::<false>(par, 0.0);
+                self.pair_forces::<false, _>(par, model);
+                self.gather::<false, _>(par, 0.0, model);
             }
             Dimension::Spatial => {
-                self.pair_forces::<true>(par);
-                self.gather::<true>(par, 0.0);
+                self.pair_forces::<true, _>(par, model);
+                self.gather::<true, _>(par, 0.0, model);
             }
         }
     }
@@ -664,13 +676,13 @@ impl World {
     /// `(f_x, f_y, (n × F_t)_z)` and the torque-arm buffer is unused. (Accumulating
     /// each first particle's sum here instead, to halve the gather's reads, measured
     /// 27 % slower in planar mode: the per-particle inner loops are too short.)
-    fn pair_forces<const D3: bool>(&mut self, par: Par) {
+    fn pair_forces<const D3: bool, L: Respond>(&mut self, par: Par, model: L) {
         if par == Par::Seq {
-            self.pair_forces_direct::<D3>();
+            self.pair_forces_direct::<D3, L>(model);
             return;
         }
         let dt = self.dt;
-        let model = self.model;
+        // The law is a type parameter: no dispatch per contact.
         let (k2, k3) = (&self.kin2, &self.kin3);
         let nl = &mut self.nl;
         let (pairs, coef) = (&nl.pairs, &nl.coef);
@@ -759,9 +771,9 @@ impl World {
     /// particle receives its terms in increasing pair order, starting from zero: the
     /// order of [`World::gather`]'s sum over the pair buffer, hence bit-identical
     /// results without the buffer.
-    fn pair_forces_direct<const D3: bool>(&mut self) {
+    fn pair_forces_direct<const D3: bool, L: Respond>(&mut self, model: L) {
         let dt = self.dt;
-        let model = self.model;
+        // The law is a type parameter: no dispatch per contact.
         let n = self.p.len();
         let (sf, st) = (&mut self.sum_f, &mut self.sum_t);
         sf.clear();
@@ -830,7 +842,7 @@ impl World {
     /// Sums pair forces per particle in a fixed order, adds wall contacts, stores the
     /// accelerations and applies the kick `v += a h`, `ω += α h` (the closing half kick
     /// of velocity Verlet; `h = 0` for Euler).
-    fn gather<const D3: bool>(&mut self, par: Par, h: f64) {
+    fn gather<const D3: bool, L: Respond>(&mut self, par: Par, h: f64, model: L) {
         let dt = self.dt;
         let g = self.settings.gravity;
         let n = self.p.len();
@@ -838,7 +850,7 @@ impl World {
         self.alpha.resize(n, [0.0; 3]);
         self.accel_stale = false;
         let (inv_m, inv_i) = (&self.inv_mass, &self.inv_inertia);
-        let model = self.model;
+        // The law is a type parameter: no dispatch per contact.
         let walls = &self.walls;
         let stride = walls.len().max(1);
         let (nl, wall_coef, wall_mask) = (&self.nl, &self.wall_coef, &self.wall_mask);
@@ -992,7 +1004,7 @@ impl World {
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn contact3(
-    model: &ContactModel,
+    model: &impl Respond,
     coef: &[f64; 4],
     delta: f64,
     n: [f64; 3],
@@ -1057,7 +1069,7 @@ fn contact3(
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn contact2(
-    model: &ContactModel,
+    model: &impl Respond,
     coef: &[f64; 4],
     delta: f64,
     n: [f64; 2],
