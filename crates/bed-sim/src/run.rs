@@ -7,11 +7,6 @@ use dem_contact::{Par, Particles};
 use std::path::Path;
 use std::time::Instant;
 
-/// Fluid steps between flushes of the CSV files (whole rows only).
-const FLUSH_EVERY: u64 = 1000;
-/// Fluid steps between rows of `diagnostics.csv`.
-const DIAGNOSTICS_EVERY: u64 = 100;
-
 /// Runs `scene` from the `packed` bed to `scene.time.t_end`. With `out`, writes
 /// `pressure_drop.csv` (`t,dp`, every fluid step), `diagnostics.csv`
 /// (`t,dp,bed_height,kinetic_energy,mass_residual`), `final_particles.csv` and
@@ -61,7 +56,7 @@ pub fn run_scene(
         }
         if let Some((p, diag)) = logs.as_mut() {
             p.row(format_args!("{:.6},{}", d.t, d.dp));
-            if k % DIAGNOSTICS_EVERY == 0 {
+            if k % scene.output.diagnostics_every == 0 {
                 diag.row(format_args!(
                     "{:.6},{},{},{},{:e}",
                     d.t,
@@ -71,7 +66,7 @@ pub fn run_scene(
                     d.mass_residual
                 ));
             }
-            if k % FLUSH_EVERY == 0 {
+            if k % scene.output.flush_every == 0 {
                 p.flush()?;
                 diag.flush()?;
             }

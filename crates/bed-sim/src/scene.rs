@@ -31,6 +31,29 @@ pub struct Scene {
     pub time: TimeSpec,
     /// Bed preparation (seed §3.1).
     pub preparation: PreparationSpec,
+    /// Output intervals.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// How often the run writes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Fluid steps between rows of `diagnostics.csv` (`pressure_drop.csv` gets every
+    /// step).
+    pub diagnostics_every: u64,
+    /// Fluid steps between flushes of the CSV files (whole rows only).
+    pub flush_every: u64,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            diagnostics_every: 100,
+            flush_every: 1000,
+        }
+    }
 }
 
 /// The container (m): the seed's 0.15 × 0.9 × 0.004 m.
@@ -193,6 +216,7 @@ impl Default for Scene {
                 t_min: 0.2,
                 t_max: 1.5,
             },
+            output: OutputSpec::default(),
         }
     }
 }
@@ -435,6 +459,19 @@ impl Scene {
             "time.t_startup",
             t.t_startup,
             format!("[0, t_end = {})", t.t_end),
+        )?;
+        let o = &self.output;
+        range(
+            o.diagnostics_every >= 1,
+            "output.diagnostics_every",
+            o.diagnostics_every,
+            ">= 1 fluid step",
+        )?;
+        range(
+            o.flush_every >= 1,
+            "output.flush_every",
+            o.flush_every,
+            ">= 1 fluid step",
         )?;
         let pr = &self.preparation;
         range(

@@ -98,9 +98,34 @@ fn lid_cavity_re1000_matches_ghia() {
 
 #[test]
 fn packed_block_pressure_drop_is_ergun() {
+    packed_block(fv_gas::PressureForm::Gradient);
+}
+
+#[test]
+fn packed_block_pressure_drop_is_ergun_with_eps_grad_p() {
+    // -eps grad p with the usual beta' = eps beta gives the same gradient.
+    packed_block(fv_gas::PressureForm::PorosityWeighted);
+}
+
+fn packed_block(form: fv_gas::PressureForm) {
     // eps_g = 0.42 in rows 10..30 of the seed's grid, particles at rest (exchange
-    // coefficient A = beta, the seed's Ergun), superficial 1 m/s over the whole bottom.
-    let mut gas = bed(15, 45, vec![Inlet::new(0.0, 0.15, 1.0)]);
+    // coefficient A = beta, the seed's Ergun; eps beta for -eps grad p), superficial
+    // 1 m/s over the whole bottom.
+    let grid = Grid::planar(15, 45, 0.15, 0.9, 0.004).unwrap();
+    let bc = Boundaries {
+        inlets: vec![Inlet::new(0.0, 0.15, 1.0)],
+        top: Top::Outlet { pressure: 0.0 },
+    };
+    let settings = GasSettings {
+        pressure_form: form,
+        ..GasSettings::air()
+    };
+    let mut gas = GasSolver::try_new(grid, settings, bc).unwrap();
+    let weight = if form == fv_gas::PressureForm::Gradient {
+        1.0
+    } else {
+        0.42
+    };
     let grid = *gas.grid();
     let n = grid.cells();
     let in_block = |c: usize| (10..30).contains(&grid.ijk(c)[1]);
@@ -113,7 +138,7 @@ fn packed_block_pressure_drop_is_ergun() {
         for c in 0..n {
             ex.implicit[c] = if in_block(c) {
                 let u = gas.cell_velocity(c);
-                ergun_beta(0.42, (u[0] * u[0] + u[1] * u[1]).sqrt())
+                weight * ergun_beta(0.42, (u[0] * u[0] + u[1] * u[1]).sqrt())
             } else {
                 0.0
             };
