@@ -137,36 +137,41 @@ impl Coupler {
         &self.settings
     }
 
-    fn weights(&self, x: [f64; 3]) -> (Weights, usize) {
+    /// Bilinear weights of `x` to the nearest cell centres (folded back at walls).
+    fn cell_weights(&self, x: [f64; 3]) -> (Weights, usize) {
         let g = &self.grid;
         let mut w = [(0usize, 0.0); 8];
-        match self.settings.porosity {
-            PorosityScheme::CentreCount => {
-                w[0] = (g.locate(x), 1.0);
-                (w, 1)
-            }
-            PorosityScheme::CloudInCell => {
-                let ax = axis_weights(x[0], g.h[0], g.n[0]);
-                let ay = axis_weights(x[1], g.h[1], g.n[1]);
-                let az = if g.dims == 3 {
-                    axis_weights(x[2], g.h[2], g.n[2])
-                } else {
-                    [(0, 1.0), (0, 0.0)]
-                };
-                let mut m = 0;
-                for &(k, wz) in &az {
-                    for &(j, wy) in &ay {
-                        for &(i, wx) in &ax {
-                            let ww = wx * wy * wz;
-                            if ww != 0.0 {
-                                w[m] = (g.cell(i, j, k), ww);
-                                m += 1;
-                            }
-                        }
+        let ax = axis_weights(x[0], g.h[0], g.n[0]);
+        let ay = axis_weights(x[1], g.h[1], g.n[1]);
+        let az = if g.dims == 3 {
+            axis_weights(x[2], g.h[2], g.n[2])
+        } else {
+            [(0, 1.0), (0, 0.0)]
+        };
+        let mut m = 0;
+        for &(k, wz) in &az {
+            for &(j, wy) in &ay {
+                for &(i, wx) in &ax {
+                    let ww = wx * wy * wz;
+                    if ww != 0.0 {
+                        w[m] = (g.cell(i, j, k), ww);
+                        m += 1;
                     }
                 }
-                (w, m)
             }
+        }
+        (w, m)
+    }
+
+    /// The binning weights of a particle at `x` for the porosity and the exchange.
+    fn weights(&self, x: [f64; 3]) -> (Weights, usize) {
+        match self.settings.porosity {
+            PorosityScheme::CentreCount => {
+                let mut w = [(0usize, 0.0); 8];
+                w[0] = (self.grid.locate(x), 1.0);
+                (w, 1)
+            }
+            PorosityScheme::CloudInCell => self.cell_weights(x),
         }
     }
 
@@ -233,22 +238,8 @@ impl Coupler {
         match self.settings.interpolation {
             Interpolation::Cell => eps[g.locate(x)],
             Interpolation::Linear => {
-                let ax = axis_weights(x[0], g.h[0], g.n[0]);
-                let ay = axis_weights(x[1], g.h[1], g.n[1]);
-                let az = if g.dims == 3 {
-                    axis_weights(x[2], g.h[2], g.n[2])
-                } else {
-                    [(0, 1.0), (0, 0.0)]
-                };
-                let mut s = 0.0;
-                for &(k, wz) in &az {
-                    for &(j, wy) in &ay {
-                        for &(i, wx) in &ax {
-                            s += wx * wy * wz * eps[g.cell(i, j, k)];
-                        }
-                    }
-                }
-                s
+                let (w, m) = self.cell_weights(x);
+                w[..m].iter().map(|&(c, ww)| ww * eps[c]).sum()
             }
         }
     }

@@ -701,49 +701,32 @@ impl World {
                         .zip(force.iter_mut())
                         .zip(arm.iter_mut())
                     {
-                        let (a, b) = (&k3[i as usize], &k3[j as usize]);
-                        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-                        let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                        let rs = a[9] + b[9];
-                        if r2 >= rs * rs {
-                            *h = [0.0; 3];
-                            *f_out = [0.0; 3];
-                            *a_out = [0.0; 3];
-                            continue;
+                        match pair3(&model, coef, &k3[i as usize], &k3[j as usize], dt, h) {
+                            None => {
+                                *f_out = [0.0; 3];
+                                *a_out = [0.0; 3];
+                            }
+                            Some((f, t)) => {
+                                *f_out = f;
+                                *a_out = t;
+                            }
                         }
-                        let r = r2.sqrt();
-                        let inv_r = 1.0 / r;
-                        let n = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
-                        let w = [
-                            a[9] * a[6] + b[9] * b[6],
-                            a[9] * a[7] + b[9] * b[7],
-                            a[9] * a[8] + b[9] * b[8],
-                        ];
-                        let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
-                        let (f, t) = contact3(&model, coef, rs - r, n, rel, w, dt, h);
-                        *f_out = f;
-                        *a_out = t;
                     }
                 } else {
                     for (((&[i, j], coef), h), f_out) in
                         pk.iter().zip(ck).zip(hist.iter_mut()).zip(force.iter_mut())
                     {
-                        let (a, b) = (&k2[i as usize], &k2[j as usize]);
-                        let d = [b[0] - a[0], b[1] - a[1]];
-                        let r2 = d[0] * d[0] + d[1] * d[1];
-                        let rs = a[5] + b[5];
-                        if r2 >= rs * rs {
-                            h[0] = 0.0;
-                            *f_out = [0.0; 3];
-                            continue;
-                        }
-                        let r = r2.sqrt();
-                        let inv_r = 1.0 / r;
-                        let n = [d[0] * inv_r, d[1] * inv_r];
-                        let wz = a[5] * a[4] + b[5] * b[4];
-                        let rel = [a[2] - b[2], a[3] - b[3]];
-                        let (f, t) = contact2(&model, coef, rs - r, n, rel, wz, dt, &mut h[0]);
-                        *f_out = [f[0], f[1], t];
+                        *f_out = match pair2(
+                            &model,
+                            coef,
+                            &k2[i as usize],
+                            &k2[j as usize],
+                            dt,
+                            &mut h[0],
+                        ) {
+                            None => [0.0; 3],
+                            Some((f, t)) => [f[0], f[1], t],
+                        };
                     }
                 }
             };
@@ -786,24 +769,9 @@ impl World {
             let k3 = &self.kin3;
             for ((&[i, j], coef), h) in pairs.iter().zip(coef).zip(nl.hist.iter_mut()) {
                 let (i, j) = (i as usize, j as usize);
-                let (a, b) = (&k3[i], &k3[j]);
-                let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-                let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                let rs = a[9] + b[9];
-                if r2 >= rs * rs {
-                    *h = [0.0; 3];
+                let Some((f, t)) = pair3(&model, coef, &k3[i], &k3[j], dt, h) else {
                     continue;
-                }
-                let r = r2.sqrt();
-                let inv_r = 1.0 / r;
-                let nv = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
-                let w = [
-                    a[9] * a[6] + b[9] * b[6],
-                    a[9] * a[7] + b[9] * b[7],
-                    a[9] * a[8] + b[9] * b[8],
-                ];
-                let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
-                let (f, t) = contact3(&model, coef, rs - r, nv, rel, w, dt, h);
+                };
                 for q in 0..3 {
                     sf[i][q] += f[q];
                     sf[j][q] -= f[q];
@@ -815,20 +783,9 @@ impl World {
             let k2 = &self.kin2;
             for ((&[i, j], coef), h) in pairs.iter().zip(coef).zip(nl.hist.iter_mut()) {
                 let (i, j) = (i as usize, j as usize);
-                let (a, b) = (&k2[i], &k2[j]);
-                let d = [b[0] - a[0], b[1] - a[1]];
-                let r2 = d[0] * d[0] + d[1] * d[1];
-                let rs = a[5] + b[5];
-                if r2 >= rs * rs {
-                    h[0] = 0.0;
+                let Some((f, t)) = pair2(&model, coef, &k2[i], &k2[j], dt, &mut h[0]) else {
                     continue;
-                }
-                let r = r2.sqrt();
-                let inv_r = 1.0 / r;
-                let nv = [d[0] * inv_r, d[1] * inv_r];
-                let wz = a[5] * a[4] + b[5] * b[4];
-                let rel = [a[2] - b[2], a[3] - b[3]];
-                let (f, t) = contact2(&model, coef, rs - r, nv, rel, wz, dt, &mut h[0]);
+                };
                 sf[i][0] += f[0];
                 sf[i][1] += f[1];
                 sf[j][0] -= f[0];
@@ -994,6 +951,62 @@ impl World {
                 .for_each(|(c, ((((((a, b), d), e), f), v), w))| work(c, a, b, d, e, f, v, w)),
         }
     }
+}
+
+/// The contact of pair records `a`, `b` in 3D: `None` (and the history reset) when the
+/// spheres do not touch, else the force on `a` and `n × F_t`.
+#[inline(always)]
+fn pair3(
+    law: &impl Respond,
+    coef: &[f64; 4],
+    a: &[f64; 10],
+    b: &[f64; 10],
+    dt: f64,
+    h: &mut [f64; 3],
+) -> Option<([f64; 3], [f64; 3])> {
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let rs = a[9] + b[9];
+    if r2 >= rs * rs {
+        *h = [0.0; 3];
+        return None;
+    }
+    let r = r2.sqrt();
+    let inv_r = 1.0 / r;
+    let n = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
+    let w = [
+        a[9] * a[6] + b[9] * b[6],
+        a[9] * a[7] + b[9] * b[7],
+        a[9] * a[8] + b[9] * b[8],
+    ];
+    let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
+    Some(contact3(law, coef, rs - r, n, rel, w, dt, h))
+}
+
+/// The planar contact of pair records `a`, `b`: `None` (history reset) when apart, else
+/// the force on `a` and `(n × F_t)_z`.
+#[inline(always)]
+fn pair2(
+    law: &impl Respond,
+    coef: &[f64; 4],
+    a: &[f64; 6],
+    b: &[f64; 6],
+    dt: f64,
+    h: &mut f64,
+) -> Option<([f64; 2], f64)> {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let r2 = d[0] * d[0] + d[1] * d[1];
+    let rs = a[5] + b[5];
+    if r2 >= rs * rs {
+        *h = 0.0;
+        return None;
+    }
+    let r = r2.sqrt();
+    let inv_r = 1.0 / r;
+    let n = [d[0] * inv_r, d[1] * inv_r];
+    let wz = a[5] * a[4] + b[5] * b[4];
+    let rel = [a[2] - b[2], a[3] - b[3]];
+    Some(contact2(law, coef, rs - r, n, rel, wz, dt, h))
 }
 
 /// One contact in 3D, from the side of the first body: unit normal `n` from it towards
