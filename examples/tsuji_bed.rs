@@ -4,7 +4,7 @@
 //! and dominant frequency per model beside the seed's Table 5 values.
 //!
 //! ```text
-//! cargo run --release --example tsuji_bed               # 2 s of bed time per model
+//! cargo run --release --example tsuji_bed               # 3 s of bed time per model
 //! cargo run --release --example tsuji_bed -- --full     # the seed's 20 s
 //! cargo run --release --example tsuji_bed -- --t-end 5 --out runs/tsuji
 //! ```
@@ -27,7 +27,7 @@ fn main() {
     let t_end = if args.iter().any(|a| a == "--full") {
         20.0
     } else {
-        value("--t-end").map_or(2.0, |v| {
+        value("--t-end").map_or(3.0, |v| {
             v.parse().unwrap_or_else(|_| {
                 eprintln!("error: --t-end {v}: not a number of seconds");
                 std::process::exit(2)

@@ -316,6 +316,32 @@ impl ContactModel {
         }
     }
 
+    /// Normal force and tangential coefficients for overlap `delta` > 0 and overlap rate
+    /// `delta_dot`, from [`ContactModel::pair_coefficients`]:
+    /// linear `F_n = k_n δ + c_n δ'`; Hertz `F_n = k_hz δ^(3/2) + c δ^(1/4) δ'`,
+    /// `k_t = k_t0 √δ`, `c_t = c_t0 δ^(1/4)`.
+    #[inline(always)]
+    pub(crate) fn respond(&self, coef: &[f64; 4], delta: f64, delta_dot: f64) -> NormalResponse {
+        match *self {
+            ContactModel::Linear { friction, .. } => NormalResponse {
+                f_n: coef[0] * delta + coef[1] * delta_dot,
+                k_t: coef[2],
+                c_t: coef[3],
+                mu: friction,
+            },
+            ContactModel::HertzMindlin { friction, .. } => {
+                let sd = delta.sqrt();
+                let qd = sd.sqrt();
+                NormalResponse {
+                    f_n: coef[0] * delta * sd + coef[1] * qd * delta_dot,
+                    k_t: coef[2] * sd,
+                    c_t: coef[3] * qd,
+                    mu: friction,
+                }
+            }
+        }
+    }
+
     /// Elastic energy stored in the normal spring at overlap `delta` (J):
     /// `k_n δ²/2` (linear) or `8/15 E* √R* δ^(5/2)` (Hertz).
     #[must_use]
@@ -350,66 +376,6 @@ impl ContactModel {
             ContactModel::Linear { friction, .. } | ContactModel::HertzMindlin { friction, .. } => {
                 friction
             }
-        }
-    }
-}
-
-/// The normal response of a contact law from its per-pair constants, as a type: the
-/// step dispatches on the law once and the kernels are compiled for each.
-pub(crate) trait Respond: Copy + Send + Sync {
-    fn respond(&self, coef: &[f64; 4], delta: f64, delta_dot: f64) -> NormalResponse;
-}
-
-impl Respond for ContactModel {
-    #[inline(always)]
-    fn respond(&self, coef: &[f64; 4], delta: f64, delta_dot: f64) -> NormalResponse {
-        match *self {
-            ContactModel::Linear { friction, .. } => {
-                LinearLaw { friction }.respond(coef, delta, delta_dot)
-            }
-            ContactModel::HertzMindlin { friction, .. } => {
-                HertzLaw { friction }.respond(coef, delta, delta_dot)
-            }
-        }
-    }
-}
-
-/// The linear law's response: `F_n = k_n δ + c_n δ'`, constant `k_t`, `c_t`, from
-/// `[k_n, c_n, k_t, c_t]` of [`ContactModel::pair_coefficients`].
-#[derive(Clone, Copy)]
-pub(crate) struct LinearLaw {
-    pub friction: f64,
-}
-
-impl Respond for LinearLaw {
-    #[inline(always)]
-    fn respond(&self, coef: &[f64; 4], delta: f64, delta_dot: f64) -> NormalResponse {
-        NormalResponse {
-            f_n: coef[0] * delta + coef[1] * delta_dot,
-            k_t: coef[2],
-            c_t: coef[3],
-            mu: self.friction,
-        }
-    }
-}
-
-/// The Hertz–Mindlin law's response: `F_n = k_hz δ^(3/2) + c δ^(1/4) δ'`,
-/// `k_t = k_t0 √δ`, `c_t = c_t0 δ^(1/4)`, from [`ContactModel::pair_coefficients`].
-#[derive(Clone, Copy)]
-pub(crate) struct HertzLaw {
-    pub friction: f64,
-}
-
-impl Respond for HertzLaw {
-    #[inline(always)]
-    fn respond(&self, coef: &[f64; 4], delta: f64, delta_dot: f64) -> NormalResponse {
-        let sd = delta.sqrt();
-        let qd = sd.sqrt();
-        NormalResponse {
-            f_n: coef[0] * delta * sd + coef[1] * qd * delta_dot,
-            k_t: coef[2] * sd,
-            c_t: coef[3] * qd,
-            mu: self.friction,
         }
     }
 }

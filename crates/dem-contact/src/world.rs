@@ -5,7 +5,7 @@
 // which particle each access belongs to.
 #![allow(clippy::needless_range_loop)]
 
-use crate::law::{ContactModel, HertzLaw, LinearLaw, Respond};
+use crate::law::ContactModel;
 use crate::neighbours::NeighbourList;
 use crate::{ContactLaw, DemError, Par, Particles, Wall};
 use rayon::prelude::*;
@@ -381,17 +381,6 @@ impl World {
     }
 
     fn step_dim<const D3: bool>(&mut self, par: Par) -> Result<(), DemError> {
-        match self.model {
-            ContactModel::Linear { friction, .. } => {
-                self.step_law::<D3, _>(par, LinearLaw { friction })
-            }
-            ContactModel::HertzMindlin { friction, .. } => {
-                self.step_law::<D3, _>(par, HertzLaw { friction })
-            }
-        }
-    }
-
-    fn step_law<const D3: bool, L: Respond>(&mut self, par: Par, law: L) -> Result<(), DemError> {
         let dt = self.dt;
         let bad = match self.settings.integrator {
             Integrator::VelocityVerlet => {
@@ -399,13 +388,13 @@ impl World {
                 if moved {
                     self.rebuild();
                 }
-                self.pair_forces::<D3, L>(par, law);
-                self.gather::<D3, L>(par, 0.5 * dt, law);
+                self.pair_forces::<D3>(par);
+                self.gather::<D3>(par, 0.5 * dt);
                 bad
             }
             Integrator::Euler => {
-                self.pair_forces::<D3, L>(par, law);
-                self.gather::<D3, L>(par, 0.0, law);
+                self.pair_forces::<D3>(par);
+                self.gather::<D3>(par, 0.0);
                 let (moved, bad) = self.kick_drift::<D3>(par, dt, dt);
                 if moved {
                     self.rebuild();
@@ -551,15 +540,14 @@ impl World {
         if self.kin_stale {
             self.fill_kin();
         }
-        let model = self.model;
         match self.settings.dimension {
             Dimension::Planar => {
-                self.pair_forces::<false, _>(par, model);
-                self.gather::<false, _>(par, 0.0, model);
+                self.pair_forces::<false>(par);
+                self.gather::<false>(par, 0.0);
             }
             Dimension::Spatial => {
-                self.pair_forces::<true, _>(par, model);
-                self.gather::<true, _>(par, 0.0, model);
+                self.pair_forces::<true>(par);
+                self.gather::<true>(par, 0.0);
             }
         }
     }
@@ -676,13 +664,13 @@ impl World {
     /// `(f_x, f_y, (n × F_t)_z)` and the torque-arm buffer is unused. (Accumulating
     /// each first particle's sum here instead, to halve the gather's reads, measured
     /// 27 % slower in planar mode: the per-particle inner loops are too short.)
-    fn pair_forces<const D3: bool, L: Respond>(&mut self, par: Par, model: L) {
+    fn pair_forces<const D3: bool>(&mut self, par: Par) {
         if par == Par::Seq {
-            self.pair_forces_direct::<D3, L>(model);
+            self.pair_forces_direct::<D3>();
             return;
         }
         let dt = self.dt;
-        // The law is a type parameter: no dispatch per contact.
+        let model = self.model;
         let (k2, k3) = (&self.kin2, &self.kin3);
         let nl = &mut self.nl;
         let (pairs, coef) = (&nl.pairs, &nl.coef);
@@ -701,32 +689,49 @@ impl World {
                         .zip(force.iter_mut())
                         .zip(arm.iter_mut())
                     {
-                        match pair3(&model, coef, &k3[i as usize], &k3[j as usize], dt, h) {
-                            None => {
-                                *f_out = [0.0; 3];
-                                *a_out = [0.0; 3];
-                            }
-                            Some((f, t)) => {
-                                *f_out = f;
-                                *a_out = t;
-                            }
+                        let (a, b) = (&k3[i as usize], &k3[j as usize]);
+                        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                        let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                        let rs = a[9] + b[9];
+                        if r2 >= rs * rs {
+                            *h = [0.0; 3];
+                            *f_out = [0.0; 3];
+                            *a_out = [0.0; 3];
+                            continue;
                         }
+                        let r = r2.sqrt();
+                        let inv_r = 1.0 / r;
+                        let n = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
+                        let w = [
+                            a[9] * a[6] + b[9] * b[6],
+                            a[9] * a[7] + b[9] * b[7],
+                            a[9] * a[8] + b[9] * b[8],
+                        ];
+                        let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
+                        let (f, t) = contact3(&model, coef, rs - r, n, rel, w, dt, h);
+                        *f_out = f;
+                        *a_out = t;
                     }
                 } else {
                     for (((&[i, j], coef), h), f_out) in
                         pk.iter().zip(ck).zip(hist.iter_mut()).zip(force.iter_mut())
                     {
-                        *f_out = match pair2(
-                            &model,
-                            coef,
-                            &k2[i as usize],
-                            &k2[j as usize],
-                            dt,
-                            &mut h[0],
-                        ) {
-                            None => [0.0; 3],
-                            Some((f, t)) => [f[0], f[1], t],
-                        };
+                        let (a, b) = (&k2[i as usize], &k2[j as usize]);
+                        let d = [b[0] - a[0], b[1] - a[1]];
+                        let r2 = d[0] * d[0] + d[1] * d[1];
+                        let rs = a[5] + b[5];
+                        if r2 >= rs * rs {
+                            h[0] = 0.0;
+                            *f_out = [0.0; 3];
+                            continue;
+                        }
+                        let r = r2.sqrt();
+                        let inv_r = 1.0 / r;
+                        let n = [d[0] * inv_r, d[1] * inv_r];
+                        let wz = a[5] * a[4] + b[5] * b[4];
+                        let rel = [a[2] - b[2], a[3] - b[3]];
+                        let (f, t) = contact2(&model, coef, rs - r, n, rel, wz, dt, &mut h[0]);
+                        *f_out = [f[0], f[1], t];
                     }
                 }
             };
@@ -754,9 +759,9 @@ impl World {
     /// particle receives its terms in increasing pair order, starting from zero: the
     /// order of [`World::gather`]'s sum over the pair buffer, hence bit-identical
     /// results without the buffer.
-    fn pair_forces_direct<const D3: bool, L: Respond>(&mut self, model: L) {
+    fn pair_forces_direct<const D3: bool>(&mut self) {
         let dt = self.dt;
-        // The law is a type parameter: no dispatch per contact.
+        let model = self.model;
         let n = self.p.len();
         let (sf, st) = (&mut self.sum_f, &mut self.sum_t);
         sf.clear();
@@ -769,9 +774,24 @@ impl World {
             let k3 = &self.kin3;
             for ((&[i, j], coef), h) in pairs.iter().zip(coef).zip(nl.hist.iter_mut()) {
                 let (i, j) = (i as usize, j as usize);
-                let Some((f, t)) = pair3(&model, coef, &k3[i], &k3[j], dt, h) else {
+                let (a, b) = (&k3[i], &k3[j]);
+                let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                let rs = a[9] + b[9];
+                if r2 >= rs * rs {
+                    *h = [0.0; 3];
                     continue;
-                };
+                }
+                let r = r2.sqrt();
+                let inv_r = 1.0 / r;
+                let nv = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
+                let w = [
+                    a[9] * a[6] + b[9] * b[6],
+                    a[9] * a[7] + b[9] * b[7],
+                    a[9] * a[8] + b[9] * b[8],
+                ];
+                let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
+                let (f, t) = contact3(&model, coef, rs - r, nv, rel, w, dt, h);
                 for q in 0..3 {
                     sf[i][q] += f[q];
                     sf[j][q] -= f[q];
@@ -783,9 +803,20 @@ impl World {
             let k2 = &self.kin2;
             for ((&[i, j], coef), h) in pairs.iter().zip(coef).zip(nl.hist.iter_mut()) {
                 let (i, j) = (i as usize, j as usize);
-                let Some((f, t)) = pair2(&model, coef, &k2[i], &k2[j], dt, &mut h[0]) else {
+                let (a, b) = (&k2[i], &k2[j]);
+                let d = [b[0] - a[0], b[1] - a[1]];
+                let r2 = d[0] * d[0] + d[1] * d[1];
+                let rs = a[5] + b[5];
+                if r2 >= rs * rs {
+                    h[0] = 0.0;
                     continue;
-                };
+                }
+                let r = r2.sqrt();
+                let inv_r = 1.0 / r;
+                let nv = [d[0] * inv_r, d[1] * inv_r];
+                let wz = a[5] * a[4] + b[5] * b[4];
+                let rel = [a[2] - b[2], a[3] - b[3]];
+                let (f, t) = contact2(&model, coef, rs - r, nv, rel, wz, dt, &mut h[0]);
                 sf[i][0] += f[0];
                 sf[i][1] += f[1];
                 sf[j][0] -= f[0];
@@ -799,7 +830,7 @@ impl World {
     /// Sums pair forces per particle in a fixed order, adds wall contacts, stores the
     /// accelerations and applies the kick `v += a h`, `ω += α h` (the closing half kick
     /// of velocity Verlet; `h = 0` for Euler).
-    fn gather<const D3: bool, L: Respond>(&mut self, par: Par, h: f64, model: L) {
+    fn gather<const D3: bool>(&mut self, par: Par, h: f64) {
         let dt = self.dt;
         let g = self.settings.gravity;
         let n = self.p.len();
@@ -807,7 +838,7 @@ impl World {
         self.alpha.resize(n, [0.0; 3]);
         self.accel_stale = false;
         let (inv_m, inv_i) = (&self.inv_mass, &self.inv_inertia);
-        // The law is a type parameter: no dispatch per contact.
+        let model = self.model;
         let walls = &self.walls;
         let stride = walls.len().max(1);
         let (nl, wall_coef, wall_mask) = (&self.nl, &self.wall_coef, &self.wall_mask);
@@ -953,62 +984,6 @@ impl World {
     }
 }
 
-/// The contact of pair records `a`, `b` in 3D: `None` (and the history reset) when the
-/// spheres do not touch, else the force on `a` and `n × F_t`.
-#[inline(always)]
-fn pair3(
-    law: &impl Respond,
-    coef: &[f64; 4],
-    a: &[f64; 10],
-    b: &[f64; 10],
-    dt: f64,
-    h: &mut [f64; 3],
-) -> Option<([f64; 3], [f64; 3])> {
-    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    let rs = a[9] + b[9];
-    if r2 >= rs * rs {
-        *h = [0.0; 3];
-        return None;
-    }
-    let r = r2.sqrt();
-    let inv_r = 1.0 / r;
-    let n = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
-    let w = [
-        a[9] * a[6] + b[9] * b[6],
-        a[9] * a[7] + b[9] * b[7],
-        a[9] * a[8] + b[9] * b[8],
-    ];
-    let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
-    Some(contact3(law, coef, rs - r, n, rel, w, dt, h))
-}
-
-/// The planar contact of pair records `a`, `b`: `None` (history reset) when apart, else
-/// the force on `a` and `(n × F_t)_z`.
-#[inline(always)]
-fn pair2(
-    law: &impl Respond,
-    coef: &[f64; 4],
-    a: &[f64; 6],
-    b: &[f64; 6],
-    dt: f64,
-    h: &mut f64,
-) -> Option<([f64; 2], f64)> {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let r2 = d[0] * d[0] + d[1] * d[1];
-    let rs = a[5] + b[5];
-    if r2 >= rs * rs {
-        *h = 0.0;
-        return None;
-    }
-    let r = r2.sqrt();
-    let inv_r = 1.0 / r;
-    let n = [d[0] * inv_r, d[1] * inv_r];
-    let wz = a[5] * a[4] + b[5] * b[4];
-    let rel = [a[2] - b[2], a[3] - b[3]];
-    Some(contact2(law, coef, rs - r, n, rel, wz, dt, h))
-}
-
 /// One contact in 3D, from the side of the first body: unit normal `n` from it towards
 /// the other, overlap `delta`, relative velocity of centres `rel = v_1 − v_2`,
 /// `w = R_1 ω_1 + R_2 ω_2` (so the contact-point slip is `rel + w × n`). Updates the
@@ -1017,7 +992,7 @@ fn pair2(
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn contact3(
-    model: &impl Respond,
+    model: &ContactModel,
     coef: &[f64; 4],
     delta: f64,
     n: [f64; 3],
@@ -1082,7 +1057,7 @@ fn contact3(
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn contact2(
-    model: &impl Respond,
+    model: &ContactModel,
     coef: &[f64; 4],
     delta: f64,
     n: [f64; 2],
