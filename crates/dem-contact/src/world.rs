@@ -754,6 +754,10 @@ impl World {
         }
     }
 
+    /// (The contact geometry below repeats the parallel loop's in `pair_forces` on
+    /// purpose: sharing it through an inline helper returning `Option` measured 26 %
+    /// slower in 3D, 1.51e7 → 1.12e7 particle-steps/s, `cargo bench --bench dem`.)
+    ///
     /// The sequential pair loop: Newton's third law applied on the spot,
     /// `f_i += F`, `f_j −= F`, in pair order. Pairs are sorted by `(i, j)`, so each
     /// particle receives its terms in increasing pair order, starting from zero: the
