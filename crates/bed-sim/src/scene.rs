@@ -145,6 +145,13 @@ pub struct TimeSpec {
     /// Start-up excluded from the statistics (s); the seed's first fluctuation ends at
     /// about 0.4 s.
     pub t_startup: f64,
+    /// When a fluid step breaks the gas's convective (Courant) limit: `false` stops the
+    /// run with the limit in the message; `true` cuts that gas step into equal sub-steps
+    /// under the limit (porosity interpolated, drag exchange held), the particles still
+    /// coupled once per `fluid_dt`. Costs one extra gas solve per extra sub-step, only
+    /// when needed.
+    #[serde(default)]
+    pub adaptive_gas_dt: bool,
 }
 
 /// Bed preparation: fall with no gas until the translational kinetic energy is below
@@ -210,6 +217,7 @@ impl Default for Scene {
                 fluid_dt: 1e-5,
                 t_end: 3.0,
                 t_startup: 0.4,
+                adaptive_gas_dt: false,
             },
             preparation: PreparationSpec {
                 ke_threshold: 1e-7,

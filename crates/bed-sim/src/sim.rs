@@ -16,6 +16,8 @@ pub struct Diagnostics {
     pub dp: f64,
     /// Mass imbalance of the gas step (relative).
     pub mass_residual: f64,
+    /// Gas sub-steps of the fluid step (1 unless `time.adaptive_gas_dt` cut it).
+    pub gas_substeps: usize,
 }
 
 /// The packed bed of a scene's preparation.
@@ -195,10 +197,12 @@ impl Simulation {
                 .particle_fluid(&self.gas, &self.eps, p, &mut self.pf);
             self.coupler.exchange(&self.gas, &self.pf, p, &mut self.ex);
         }
-        let report = self
-            .gas
-            .step(dt, &self.eps, &self.ex)
-            .map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
+        let report = if self.scene.time.adaptive_gas_dt {
+            self.gas.step_adaptive(dt, &self.eps, &self.ex)
+        } else {
+            self.gas.step(dt, &self.eps, &self.ex)
+        };
+        let report = report.map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
         self.update_drag();
         if let Some(i) = self
             .forces
@@ -229,6 +233,7 @@ impl Simulation {
             t: self.t,
             dp: self.pressure_drop(),
             mass_residual: report.mass_residual,
+            gas_substeps: report.substeps,
         })
     }
 

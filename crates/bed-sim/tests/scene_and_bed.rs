@@ -73,6 +73,18 @@ fn toml_errors_have_line_and_column_and_unknown_keys_are_refused() {
     assert!(e.contains("line 2"), "{e}");
 }
 
+/// A 6 cm wide, 0.3 m high bed on 10 x 20 mm cells with `rows` rows of 12 particles.
+fn small_bed(rows: usize) -> Scene {
+    let mut s = Scene::default();
+    s.bed.width = 0.06;
+    s.bed.height = 0.3;
+    s.grid.nx = 6;
+    s.grid.ny = 15;
+    s.particles.nx = 12;
+    s.particles.ny = rows;
+    s
+}
+
 #[test]
 fn a_bed_fluidized_above_u_mf_carries_its_weight() {
     // 300 spheres of 4 mm (the seed's particles) in a 6 cm wide, 0.3 m high bed on
@@ -82,13 +94,7 @@ fn a_bed_fluidized_above_u_mf_carries_its_weight() {
     // rows of cell centres, so the particles below the bottom row's centres (y < 10 mm,
     // 13 % of this small bed) are not weighed by it: the reference is the weight of the
     // particles above that line, averaged over the same window.
-    let mut s = Scene::default();
-    s.bed.width = 0.06;
-    s.bed.height = 0.3;
-    s.grid.nx = 6;
-    s.grid.ny = 15;
-    s.particles.nx = 12;
-    s.particles.ny = 25;
+    let mut s = small_bed(25);
     s.inlets = vec![Inlet::new(0.0, 0.06, 2.6)];
     s.preparation.t_min = 0.15;
     s.time.t_end = 0.8;
@@ -127,4 +133,27 @@ fn a_bed_fluidized_above_u_mf_carries_its_weight() {
         mean < weight && mean > 0.75 * weight,
         "dp {mean} Pa vs total weight {weight} Pa"
     );
+}
+
+#[test]
+fn a_fluid_step_over_the_gas_limit_stops_the_run_unless_adaptive() {
+    // The 48 m/s jet over 10 mm cells at a 4e-4 s fluid step: Courant ~2.
+    let mut s = small_bed(10);
+    s.inlets = vec![Inlet::new(0.025, 0.035, 48.0)];
+    s.preparation.t_min = 0.01;
+    s.preparation.t_max = 0.02;
+    s.time.fluid_dt = 4e-4;
+    s.validate().unwrap();
+    let bed = prepare(&s, Par::Seq).unwrap();
+    let mut sim = Simulation::try_new(&s, bed.particles.clone(), Par::Seq).unwrap();
+    let e = sim.step().unwrap_err().to_string();
+    assert!(e.contains("limit") && e.contains("Courant"), "{e}");
+    s.time.adaptive_gas_dt = true;
+    let mut sim = Simulation::try_new(&s, bed.particles, Par::Seq).unwrap();
+    for _ in 0..20 {
+        let d = sim.step().unwrap();
+        assert!(d.gas_substeps >= 2, "{}", d.gas_substeps);
+        assert!(d.mass_residual < 1e-9);
+        assert!(d.dp.is_finite());
+    }
 }

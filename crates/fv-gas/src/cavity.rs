@@ -99,8 +99,10 @@ pub fn run(re: f64, n: usize) -> Result<CavityResult, GasError> {
     let mut t_prev = 0.0;
     let (mut sweeps, mut steps) = (0usize, 0usize);
     loop {
-        let dt = (0.9 * gas.max_stable_dt()).min(0.5 / n as f64);
-        let rep = gas.step(dt, &eps, &none)?;
+        // A fixed nominal step, cut by `step_adaptive` only where the Courant number
+        // asks: the pressure matrix then stays the same from step to step.
+        let dt = 0.5 / n as f64;
+        let rep = gas.step_adaptive(dt, &eps, &none)?;
         sweeps += rep.predictor_sweeps;
         steps += 1;
         t += dt;

@@ -28,7 +28,8 @@ struct Unknown {
     f: usize,
     /// Lattice position.
     p: [usize; 3],
-    /// Unknown neighbour faces along −x, +x, −y, +y, −z, +z (`usize::MAX`: none).
+    /// Unknown neighbour faces along −x, +x, −y, +y, −z, +z; where there is none, the
+    /// face itself, whose neighbour coefficient is then 0 (a branch-free sum).
     nbf: [usize; 6],
     /// Cell below (along the face's normal) and above (`usize::MAX` at the outlet).
     lo: usize,
@@ -43,9 +44,15 @@ pub struct StepReport {
     pub mass_residual: f64,
     /// Gauss–Seidel sweeps of the momentum predictor.
     pub predictor_sweeps: usize,
-    /// Convective Courant number of the step.
+    /// Convective Courant number of the step (the largest of its sub-steps).
     pub courant: f64,
+    /// Sub-steps taken: 1 for [`GasSolver::step`]; for [`GasSolver::step_adaptive`]
+    /// the number of equal pieces the step was cut into to respect the Courant limit.
+    pub substeps: usize,
 }
+
+/// Most sub-steps [`GasSolver::step_adaptive`] cuts a step into before giving up.
+pub const MAX_SUBSTEPS: usize = 256;
 
 /// The gas phase on a grid: face velocities, cell pressure and porosity.
 #[derive(Debug, Clone)]
@@ -61,6 +68,13 @@ pub struct GasSolver {
     p: Vec<f64>,
     eps: Vec<f64>,
     eps_old: Vec<f64>,
+    /// Porosity on every face (boundary value on fixed faces), now and a step ago.
+    eps_face: [Vec<f64>; 3],
+    eps_face_old: [Vec<f64>; 3],
+    /// Porosity on the lattice edges of each coordinate plane (0: xy, 1: xz, 2: yz), the
+    /// mean of the up to four cells around the edge, indexed by [`Grid::face`]-like
+    /// node coordinates with `n + 1` nodes along both axes of the plane.
+    eps_edge: [Vec<f64>; 3],
     /// Link index of each interior face (pressure matrix), per component.
     face_link: [Vec<usize>; 3],
     pressure: PressureSystem,
@@ -75,6 +89,16 @@ pub struct GasSolver {
     diag_extra: Vec<f64>,
     rhs: Vec<f64>,
     steps: u64,
+}
+
+/// The coordinate planes `(a, b)`, `a < b`, of the edge porosity caches.
+const PLANES: [(usize, usize); 3] = [(0, 1), (0, 2), (1, 2)];
+
+/// The plane of directions `d ≠ e`: its index and its two axes in order.
+#[inline]
+fn plane(d: usize, e: usize) -> (usize, usize, usize) {
+    let (lo, hi) = if d < e { (d, e) } else { (e, d) };
+    (lo + hi - 1, lo, hi)
 }
 
 fn van_leer(r: f64) -> f64 {
@@ -162,7 +186,7 @@ impl GasSolver {
                             continue;
                         }
                         let p = [i, j, kk];
-                        let mut nbf = [usize::MAX; 6];
+                        let mut nbf = [f; 6];
                         for e in 0..grid.dims {
                             for (side, s) in [(0usize, -1isize), (1, 1)] {
                                 let q = p[e] as isize + s;
@@ -259,6 +283,18 @@ impl GasSolver {
             p: vec![0.0; n],
             eps: vec![1.0; n],
             eps_old: vec![1.0; n],
+            eps_face: per_face(1.0),
+            eps_face_old: per_face(1.0),
+            eps_edge: std::array::from_fn(|pl| {
+                let (a, b) = PLANES[pl];
+                if b >= grid.dims {
+                    return Vec::new();
+                }
+                let mut m = grid.n;
+                m[a] += 1;
+                m[b] += 1;
+                vec![1.0; m[0] * m[1] * m[2]]
+            }),
             face_link,
             pressure,
             conv: Vec::new(),
@@ -318,6 +354,7 @@ impl GasSolver {
         )?;
         self.eps.copy_from_slice(eps);
         self.eps_old.copy_from_slice(eps);
+        self.refresh_porosity();
         Ok(())
     }
 
@@ -398,45 +435,91 @@ impl GasSolver {
         }
     }
 
-    /// Porosity of the face `f` of component `d` at lattice point `p`.
-    fn face_eps(&self, d: usize, p: [usize; 3], f: usize) -> f64 {
-        match self.kinds[d][f] {
-            FaceKind::Fixed { eps, .. } => eps,
-            FaceKind::Outlet => {
-                let mut lo = p;
-                lo[d] -= 1;
-                self.eps[self.grid.cell(lo[0], lo[1], lo[2])]
-            }
-            FaceKind::Interior => {
-                let mut lo = p;
-                lo[d] -= 1;
-                0.5 * (self.eps[self.grid.cell(lo[0], lo[1], lo[2])]
-                    + self.eps[self.grid.cell(p[0], p[1], p[2])])
-            }
-        }
+    /// Porosity of the face `f` of component `d` (cached per step).
+    #[inline]
+    fn face_eps(&self, d: usize, _p: [usize; 3], f: usize) -> f64 {
+        self.eps_face[d][f]
     }
 
     /// Porosity at the edge between lattice rows `a` and `a + 1` along `e` of the
-    /// `d`-face at `p` (mean of the up to four cells touching it).
+    /// `d`-face at `p` (mean of the up to four cells touching it; cached per step).
+    #[inline]
     fn edge_eps(&self, d: usize, e: usize, p: [usize; 3], a: isize) -> f64 {
-        let g = &self.grid;
-        let (mut sum, mut cnt) = (0.0, 0.0);
-        for dd in [p[d] as isize - 1, p[d] as isize] {
-            if dd < 0 || dd >= g.n[d] as isize {
-                continue;
-            }
-            for ee in [a, a + 1] {
-                if ee < 0 || ee >= g.n[e] as isize {
-                    continue;
+        let (pl, lo, hi) = plane(d, e);
+        let mut q = p;
+        q[e] = (a + 1) as usize;
+        let mut m = self.grid.n;
+        m[lo] += 1;
+        m[hi] += 1;
+        self.eps_edge[pl][q[0] + m[0] * (q[1] + m[1] * q[2])]
+    }
+
+    /// Recomputes the face and edge porosities from `eps` and `eps_old`.
+    fn refresh_porosity(&mut self) {
+        let g = self.grid;
+        for d in 0..g.dims {
+            let nf = g.face_dims(d);
+            for (cur, src) in [(true, &self.eps), (false, &self.eps_old)] {
+                let out = if cur {
+                    &mut self.eps_face[d]
+                } else {
+                    &mut self.eps_face_old[d]
+                };
+                for k in 0..nf[2] {
+                    for j in 0..nf[1] {
+                        for i in 0..nf[0] {
+                            let f = g.face(d, i, j, k);
+                            let mut lo = [i, j, k];
+                            out[f] = match self.kinds[d][f] {
+                                FaceKind::Fixed { eps, .. } => eps,
+                                FaceKind::Outlet => {
+                                    lo[d] -= 1;
+                                    src[g.cell(lo[0], lo[1], lo[2])]
+                                }
+                                FaceKind::Interior => {
+                                    lo[d] -= 1;
+                                    0.5 * (src[g.cell(lo[0], lo[1], lo[2])] + src[g.cell(i, j, k)])
+                                }
+                            };
+                        }
+                    }
                 }
-                let mut c = p;
-                c[d] = dd as usize;
-                c[e] = ee as usize;
-                sum += self.eps[g.cell(c[0], c[1], c[2])];
-                cnt += 1.0;
             }
         }
-        if cnt > 0.0 { sum / cnt } else { 1.0 }
+        for (pl, &(a, b)) in PLANES.iter().enumerate() {
+            if b >= g.dims {
+                continue;
+            }
+            let mut m = g.n;
+            m[a] += 1;
+            m[b] += 1;
+            for k in 0..m[2] {
+                for j in 0..m[1] {
+                    for i in 0..m[0] {
+                        let q = [i, j, k];
+                        let (mut sum, mut cnt) = (0.0, 0.0);
+                        for ca in [q[a] as isize - 1, q[a] as isize] {
+                            for cb in [q[b] as isize - 1, q[b] as isize] {
+                                if ca < 0
+                                    || cb < 0
+                                    || ca >= g.n[a] as isize
+                                    || cb >= g.n[b] as isize
+                                {
+                                    continue;
+                                }
+                                let mut c = q;
+                                c[a] = ca as usize;
+                                c[b] = cb as usize;
+                                sum += self.eps[g.cell(c[0], c[1], c[2])];
+                                cnt += 1.0;
+                            }
+                        }
+                        self.eps_edge[pl][i + m[0] * (j + m[1] * k)] =
+                            if cnt > 0.0 { sum / cnt } else { 1.0 };
+                    }
+                }
+            }
+        }
     }
 
     /// Velocity component `d` at lattice point `p + s e_e`, if inside the lattice; else
@@ -637,6 +720,7 @@ impl GasSolver {
             }
         }
         self.eps.copy_from_slice(eps_new);
+        self.refresh_porosity();
         self.assemble_momentum(dt, ex);
         let sweeps = self.predictor();
         for _ in 0..self.settings.correctors {
@@ -665,7 +749,76 @@ impl GasSolver {
             mass_residual: self.mass_residual(dt),
             predictor_sweeps: sweeps,
             courant,
+            substeps: 1,
         })
+    }
+
+    /// Advances `dt` (s) like [`step`](Self::step), but when `dt` breaks the Courant
+    /// limit the step is cut into `m` equal sub-steps, `m = ceil(dt / (0.9 dt_max))`
+    /// with `dt_max` = [`max_stable_dt`](Self::max_stable_dt), re-cut if the flow
+    /// accelerates within the step. The porosity moves linearly from its current value to
+    /// `eps_new` over the sub-steps (so `d eps/dt` and mass conservation are those of the
+    /// whole step); the exchange is held. Equal pieces keep `dt` the same from one step
+    /// to the next while `m` is unchanged, so the pressure matrix is refactorised only
+    /// when `m` changes. At most [`MAX_SUBSTEPS`]; beyond that the Courant error of the
+    /// last attempt is returned.
+    pub fn step_adaptive(
+        &mut self,
+        dt: f64,
+        eps_new: &[f64],
+        ex: &Exchange,
+    ) -> Result<StepReport, GasError> {
+        check(dt.is_finite() && dt > 0.0, "dt", dt, "> 0 s")?;
+        let n = self.grid.cells();
+        check_field("eps_g", eps_new, n, |e| e > 0.0 && e <= 1.0, "in (0, 1]")?;
+        let limit = self.max_stable_dt();
+        let mut left_pieces = if dt <= limit {
+            1
+        } else {
+            (dt / (0.9 * limit)).ceil() as usize
+        };
+        if left_pieces > MAX_SUBSTEPS {
+            // Refused whole, with the limit, as `step` would.
+            return self.step(dt, eps_new, ex);
+        }
+        let eps_start = self.eps.clone();
+        let mut eps_sub = vec![0.0; n];
+        let mut left = dt;
+        let mut report = StepReport {
+            mass_residual: 0.0,
+            predictor_sweeps: 0,
+            courant: 0.0,
+            substeps: 0,
+        };
+        while left_pieces > 0 {
+            let h = left / left_pieces as f64;
+            let frac = 1.0 - (left - h) / dt;
+            for ((e, &a), &b) in eps_sub.iter_mut().zip(&eps_start).zip(eps_new) {
+                *e = if left_pieces == 1 {
+                    b
+                } else {
+                    a + frac * (b - a)
+                };
+            }
+            match self.step(h, &eps_sub, ex) {
+                Ok(r) => {
+                    report.mass_residual = report.mass_residual.max(r.mass_residual);
+                    report.predictor_sweeps += r.predictor_sweeps;
+                    report.courant = report.courant.max(r.courant);
+                    report.substeps += 1;
+                    left -= h;
+                    left_pieces -= 1;
+                }
+                // The flow accelerated within the step: cut what is left finer.
+                Err(GasError::TimeStep { limit, .. })
+                    if report.substeps + left_pieces < MAX_SUBSTEPS =>
+                {
+                    left_pieces = ((left / (0.9 * limit)).ceil() as usize).max(left_pieces + 1);
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(report)
     }
 
     /// Diagonal `a_P`, source `b` (without the pressure gradient) and implicit
@@ -700,15 +853,7 @@ impl GasSolver {
                         }
                         let p = [i, j, k];
                         let eps_f = self.face_eps(d, p, f);
-                        let eps_f_old = {
-                            let mut lo = p;
-                            lo[d] -= 1;
-                            let clo = g.cell(lo[0], lo[1], lo[2]);
-                            match kind {
-                                FaceKind::Outlet => self.eps_old[clo],
-                                _ => 0.5 * (self.eps_old[clo] + self.eps_old[g.cell(i, j, k)]),
-                            }
-                        };
+                        let eps_f_old = self.eps_face_old[d][f];
                         let (a_ex, b_ex) = {
                             let mut lo = p;
                             lo[d] -= 1;
@@ -789,11 +934,11 @@ impl GasSolver {
     #[inline]
     fn neighbour_sum(&self, d: usize, x: &Unknown) -> f64 {
         let nb = &self.nb[d][x.f];
-        let mut s = 0.0;
-        for (c, &fq) in nb.iter().zip(&x.nbf) {
-            if fq != usize::MAX {
-                s += c * self.u[d][fq];
-            }
+        let u = &self.u[d];
+        let mut s = nb[0] * u[x.nbf[0]] + nb[1] * u[x.nbf[1]];
+        s += nb[2] * u[x.nbf[2]] + nb[3] * u[x.nbf[3]];
+        if self.grid.dims == 3 {
+            s += nb[4] * u[x.nbf[4]] + nb[5] * u[x.nbf[5]];
         }
         s
     }
@@ -820,6 +965,13 @@ impl GasSolver {
     /// to a relative change of 1e-10 (the correctors re-evaluate the neighbour sums).
     fn predictor(&mut self) -> usize {
         let g = self.grid;
+        // `b − G ∂p` is fixed over the sweeps; `hs` is free until the first corrector.
+        for d in 0..g.dims {
+            for k in 0..self.unknown[d].len() {
+                let x = self.unknown[d][k];
+                self.hs[d][x.f] = self.b[d][x.f] - self.grad_p(d, &x);
+            }
+        }
         let mut sweeps = 0;
         for sweep in 1..=200 {
             sweeps = sweep;
@@ -828,8 +980,7 @@ impl GasSolver {
             for d in 0..g.dims {
                 for k in 0..self.unknown[d].len() {
                     let x = self.unknown[d][k];
-                    let new = (self.b[d][x.f] - self.grad_p(d, &x) + self.neighbour_sum(d, &x))
-                        / self.a_p[d][x.f];
+                    let new = (self.hs[d][x.f] + self.neighbour_sum(d, &x)) / self.a_p[d][x.f];
                     change = change.max((new - self.u[d][x.f]).abs());
                     scale = scale.max(new.abs());
                     self.u[d][x.f] = new;

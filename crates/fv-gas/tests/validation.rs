@@ -272,3 +272,44 @@ fn three_d_channel_conserves_mass_and_is_symmetric() {
     // No-slip on the front and back walls: the wall-adjacent cells are slower.
     assert!(v(2, 0) < v(2, 1));
 }
+
+#[test]
+fn adaptive_step_cuts_a_step_over_the_limit_and_keeps_mass() {
+    // The jet at 4e-4 s per step: 48 m/s over 1 cm cells is a Courant number of ~2,
+    // which `step` refuses; `step_adaptive` cuts it into equal pieces under the limit.
+    let mut gas = bed(15, 45, vec![Inlet::new(0.07, 0.08, 48.0)]);
+    let n = gas.grid().cells();
+    let mut twin = gas.clone();
+    let eps = vec![1.0; n];
+    // Below the limit the adaptive step is the plain step, bit for bit.
+    for _ in 0..20 {
+        let a = gas.step(1e-5, &eps, &Exchange::none(n)).unwrap();
+        let b = twin.step_adaptive(1e-5, &eps, &Exchange::none(n)).unwrap();
+        assert_eq!(b.substeps, 1);
+        assert_eq!(a.mass_residual, b.mass_residual);
+    }
+    assert_eq!(gas.velocity(1), twin.velocity(1));
+    assert!(matches!(
+        gas.step(4e-4, &eps, &Exchange::none(n)),
+        Err(GasError::TimeStep { .. })
+    ));
+    // A porosity change spread over the pieces still conserves mass.
+    let wave: Vec<f64> = (0..n)
+        .map(|c| 0.8 + 0.15 * (30.0 * gas.grid().cell_centre(c)[1]).sin())
+        .collect();
+    let mut most = 0;
+    for step in 0..200 {
+        let target = if step % 2 == 0 { &wave } else { &eps };
+        let rep = gas.step_adaptive(4e-4, target, &Exchange::none(n)).unwrap();
+        assert!(rep.courant <= 0.5 + 1e-12, "courant {}", rep.courant);
+        assert!(rep.mass_residual < 1e-9, "{}", rep.mass_residual);
+        assert_eq!(gas.porosity(), target.as_slice());
+        most = most.max(rep.substeps);
+    }
+    assert!(most >= 2, "never cut: {most}");
+    // A step needing more than MAX_SUBSTEPS pieces is refused with the limit.
+    let err = gas
+        .step_adaptive(1.0, &eps, &Exchange::none(n))
+        .unwrap_err();
+    assert!(matches!(err, GasError::TimeStep { .. }), "{err}");
+}
