@@ -13,3 +13,8 @@ pub use coupling;
 pub use dem_contact as dem;
 pub use drag_correlations as drag;
 pub use fv_gas as gas;
+
+/// The README's snippets, compiled and run as doctests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

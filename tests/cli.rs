@@ -121,6 +121,42 @@ fn run_writes_every_output_and_report_reads_it() {
     assert_eq!(diag.lines().count(), 1 + 50);
     let finals = std::fs::read_to_string(out.join("final_particles.csv")).unwrap();
     assert_eq!(finals.lines().count(), 1 + 300);
+    // ParaView: snapshots at t = 0 and 0.05 s, read back with vtkio; the collections
+    // list them.
+    for k in [0, 5000] {
+        let vtp = vtkio::Vtk::import(out.join(format!("vtk/particles_{k:09}.vtp"))).unwrap();
+        let vtkio::model::DataSet::PolyData { pieces, .. } = vtp.data else {
+            panic!("particles are PolyData")
+        };
+        let vtkio::model::Piece::Inline(piece) = &pieces[0] else {
+            panic!("inline piece")
+        };
+        assert_eq!(piece.num_points(), 300);
+        let names: Vec<&str> = piece.data.point.iter().map(|a| a.name()).collect();
+        for want in [
+            "velocity",
+            "angular_velocity",
+            "radius",
+            "id",
+            "initial_height",
+        ] {
+            assert!(names.contains(&want), "{names:?}");
+        }
+        let vti = vtkio::Vtk::import(out.join(format!("vtk/gas_{k:09}.vti"))).unwrap();
+        let vtkio::model::DataSet::ImageData { pieces, .. } = vti.data else {
+            panic!("gas is ImageData")
+        };
+        let vtkio::model::Piece::Inline(piece) = &pieces[0] else {
+            panic!("inline piece")
+        };
+        let names: Vec<&str> = piece.data.cell.iter().map(|a| a.name()).collect();
+        assert_eq!(names, ["eps_g", "p", "u_g"]);
+    }
+    for pvd in ["particles.pvd", "gas.pvd"] {
+        let text = std::fs::read_to_string(out.join(pvd)).unwrap();
+        assert_eq!(text.matches("<DataSet ").count(), 2, "{text}");
+    }
+    assert!(out.join("checkpoint.bin").exists());
     // The prepared bed was saved and is reused by the next run.
     assert_eq!(std::fs::read_dir(&beds).unwrap().count(), 1);
     // A folder holding a run is not overwritten without --force.
@@ -128,9 +164,22 @@ fn run_writes_every_output_and_report_reads_it() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
     let r = fluidbed(&["report", out.to_str().unwrap(), "--t-startup", "0.01"]);
-    assert!(r.status.success());
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let rep: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
     assert_eq!(rep["rows"].as_u64(), Some(5000));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("mean dp") && md.contains("gidaspow"), "{md}");
+    for png in [
+        "pressure_drop",
+        "spectrum",
+        "bed_height",
+        "snapshot_0",
+        "snapshot_1",
+    ] {
+        let bytes = std::fs::read(out.join(format!("report/{png}.png"))).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 1000);
+        assert!(md.contains(&format!("report/{png}.png")));
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -153,5 +202,124 @@ fn a_bad_scene_names_the_key() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("particles.") && err.contains("0.03"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Data rows of a CSV, each checked whole: the right number of fields, all numbers.
+fn whole_rows(path: &std::path::Path, fields: usize) -> usize {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(
+        text.is_empty() || text.ends_with('\n'),
+        "{}: a cut row",
+        path.display()
+    );
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    for r in &rows {
+        let v: Vec<f64> = r.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(v.len(), fields, "{}: '{r}'", path.display());
+    }
+    rows.len()
+}
+
+#[test]
+fn a_killed_run_resumes_bit_for_bit() {
+    let dir = std::env::temp_dir().join(format!("fluidbed-cli-kill-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("tiny.toml");
+    let text = tiny_scene()
+        .replace("t_end = 0.05", "t_end = 0.25")
+        .replace("checkpoint_every = 0.1", "checkpoint_every = 0.01")
+        .replace("vtk_every = 0.05", "vtk_every = 0.02");
+    std::fs::write(&scene, text).unwrap();
+    let beds = dir.join("beds");
+    let args = |out: &std::path::Path| -> Vec<String> {
+        let (scene, out, beds) = (scene.to_str(), out.to_str(), beds.to_str());
+        [
+            "run",
+            scene.unwrap(),
+            "--out",
+            out.unwrap(),
+            "--beds",
+            beds.unwrap(),
+            "--quiet",
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let whole = dir.join("whole");
+    let o = Command::new(env!("CARGO_BIN_EXE_fluidbed"))
+        .args(args(&whole))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.stderr.is_empty(),
+        "--quiet: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // The same run, killed (SIGKILL) some time after its second checkpoint.
+    let killed = dir.join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fluidbed"))
+        .args(args(&killed))
+        .spawn()
+        .unwrap();
+    let ck = killed.join("checkpoint.bin");
+    let mut seen = 0;
+    let mut last = None;
+    while seen < 2 {
+        if let Ok(m) = std::fs::metadata(&ck) {
+            let t = m.modified().ok();
+            if t != last {
+                seen += 1;
+                last = t;
+            }
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before the kill"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(137));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        !killed.join("summary.json").exists(),
+        "killed before the end"
+    );
+    let rows_at_kill = whole_rows(&killed.join("pressure_drop.csv"), 2);
+    whole_rows(&killed.join("diagnostics.csv"), 5);
+    assert!(rows_at_kill < 25_000);
+    // Not overwritten by accident; resumed on request.
+    let o = fluidbed(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        killed.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    let o = fluidbed(&["run", "--resume", killed.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "pressure_drop.csv",
+        "diagnostics.csv",
+        "final_particles.csv",
+        "particles.pvd",
+    ] {
+        let (a, b) = (
+            std::fs::read(whole.join(f)).unwrap(),
+            std::fs::read(killed.join(f)).unwrap(),
+        );
+        assert!(a == b, "{f} differs after the resume");
+    }
+    for k in [0, 10_000, 24_000] {
+        let f = format!("vtk/particles_{k:09}.vtp");
+        assert_eq!(
+            std::fs::read(whole.join(&f)).unwrap(),
+            std::fs::read(killed.join(&f)).unwrap()
+        );
+    }
+    assert_eq!(whole_rows(&killed.join("pressure_drop.csv"), 2), 25_000);
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -2,6 +2,7 @@
 
 mod drag;
 pub mod list;
+mod plot;
 mod report;
 mod run;
 
@@ -22,10 +23,11 @@ enum Command {
     Run(run::RunArgs),
     /// Prepare a scene's packed bed (particles settled with no gas) into the beds folder.
     Prepare(run::PrepareArgs),
-    /// Print the built-in scene (the seed's Tsuji bed) as TOML.
-    Scene,
-    /// Statistics of a finished run's pressure drop: mean, std, dominant frequency and
-    /// the largest one-step jump.
+    /// Print a built-in scene (the seed's Tsuji bed) as TOML, the start of a scene file.
+    Scene(run::SceneCmdArgs),
+    /// A finished run's statistics (mean, std, dominant frequency, largest one-step
+    /// jump of dp) as JSON, with PNG plots (dp, its spectrum, bed height, particle
+    /// snapshots) in DIR/report/ and a Markdown summary DIR/report.md.
     Report(report::ReportArgs),
     /// Tabulate drag correlations as CSV (model,eps_g,slip,re_p,beta,force).
     Drag(drag::DragArgs),
@@ -69,7 +71,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Drag(a) => drag::run(a),
         Command::Run(a) => run::run(a),
         Command::Prepare(a) => run::prepare(a),
-        Command::Scene => run::scene(),
+        Command::Scene(a) => run::scene(a),
         Command::Report(a) => report::report(a),
     }
 }

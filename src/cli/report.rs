@@ -1,17 +1,23 @@
-//! `fluidbed report DIR`: statistics of a run's pressure-drop series.
+//! `fluidbed report DIR`: statistics of a run's pressure-drop series, its plots and a
+//! short Markdown summary.
 
-use super::CliError;
-use bed_sim::analysis::{dominant_frequency, mean_std};
+use super::{CliError, plot};
+use bed_sim::analysis::{dominant_frequency, mean_std, spectrum};
+use std::fmt::Write as _;
 use std::io::BufRead;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
 pub struct ReportArgs {
-    /// A run's output folder (holding pressure_drop.csv).
+    /// A run's output folder (holding pressure_drop.csv; diagnostics.csv, summary.json
+    /// and particles.pvd are used when present).
     dir: PathBuf,
     /// Start of the statistics window (s of bed time).
     #[arg(long, default_value_t = 0.4)]
     t_startup: f64,
+    /// Particle snapshots to draw, evenly spread over the run's ParaView snapshots.
+    #[arg(long, default_value_t = 4)]
+    snapshots: usize,
 }
 
 pub fn report(a: ReportArgs) -> Result<(), CliError> {
@@ -54,9 +60,19 @@ pub fn report(a: ReportArgs) -> Result<(), CliError> {
         .fold(0.0, f64::max);
     let jumps: Vec<f64> = w.windows(2).map(|p| (p[1] - p[0]).abs()).collect();
     let (jump_mean, _) = mean_std(&jumps);
+    let frequency = dominant_frequency(w, dt, 0.5, 20.0);
+    let stats = Stats {
+        t_end: t[t.len() - 1],
+        mean,
+        std,
+        frequency,
+        jump,
+    };
+    let md = draw(&a, &t, &dp, w, dt, &stats)?;
     println!(
         "{}",
         serde_json::json!({
+            "report": md.display().to_string(),
             "rows": t.len(),
             "t_end": t[t.len() - 1],
             "t_startup": a.t_startup,
@@ -64,10 +80,193 @@ pub fn report(a: ReportArgs) -> Result<(), CliError> {
             "dp_std_pa": std,
             "dp_min_pa": w.iter().copied().fold(f64::INFINITY, f64::min),
             "dp_max_pa": w.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            "frequency_hz": dominant_frequency(w, dt, 0.5, 20.0),
+            "frequency_hz": frequency,
             "largest_one_step_jump_pa": jump,
             "mean_one_step_jump_pa": jump_mean,
         })
     );
     Ok(())
+}
+
+struct Stats {
+    t_end: f64,
+    mean: f64,
+    std: f64,
+    frequency: Option<f64>,
+    jump: f64,
+}
+
+fn read_io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
+    move |source| CliError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// Columns `t` (0) and `col` of `diagnostics.csv`.
+fn diagnostics(path: &Path, col: usize) -> Result<Vec<(f64, f64)>, CliError> {
+    let text = std::fs::read_to_string(path).map_err(read_io(path))?;
+    Ok(text
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let v: Vec<f64> = l.split(',').filter_map(|x| x.parse().ok()).collect();
+            (v.len() > col).then(|| (v[0], v[col]))
+        })
+        .collect())
+}
+
+/// `(time, file)` entries of a `.pvd` this program wrote.
+fn pvd_entries(path: &Path) -> Result<Vec<(f64, String)>, CliError> {
+    let text = std::fs::read_to_string(path).map_err(read_io(path))?;
+    let attr = |line: &str, name: &str| -> Option<String> {
+        let key = format!("{name}=\"");
+        let s = line.find(&key)? + key.len();
+        let e = line[s..].find('"')?;
+        Some(line[s..s + e].to_string())
+    };
+    Ok(text
+        .lines()
+        .filter_map(|l| Some((attr(l, "timestep")?.parse().ok()?, attr(l, "file")?)))
+        .collect())
+}
+
+/// Draws the plots into `DIR/report/` and writes `DIR/report.md`; returns its path.
+fn draw(
+    a: &ReportArgs,
+    t: &[f64],
+    dp: &[f64],
+    window: &[f64],
+    dt: f64,
+    st: &Stats,
+) -> Result<PathBuf, CliError> {
+    let dir = a.dir.join("report");
+    std::fs::create_dir_all(&dir).map_err(read_io(&dir))?;
+    // One point per millisecond is plenty for the eye and keeps the PNG quick.
+    let stride = ((1e-3 / dt).round() as usize).max(1);
+    let series: Vec<(f64, f64)> = t
+        .iter()
+        .zip(dp)
+        .step_by(stride)
+        .map(|(&t, &p)| (t, p / 1000.0))
+        .collect();
+    plot::line(
+        &dir.join("pressure_drop.png"),
+        "Bed pressure drop",
+        "t (s)",
+        "dp (kPa)",
+        &series,
+    )?;
+    let mut figures = vec![("Pressure drop", "report/pressure_drop.png".to_string())];
+    if let Some((df, power)) = spectrum(window, dt) {
+        let top = power.iter().copied().fold(0.0, f64::max).max(1e-300);
+        let pts: Vec<(f64, f64)> = power
+            .iter()
+            .enumerate()
+            .map(|(k, &p)| (k as f64 * df, p / top))
+            .take_while(|p| p.0 <= 20.0)
+            .collect();
+        plot::line(
+            &dir.join("spectrum.png"),
+            &format!("Power spectrum of dp from t = {} s", a.t_startup),
+            "f (Hz)",
+            "power (normalised)",
+            &pts,
+        )?;
+        figures.push(("Spectrum", "report/spectrum.png".into()));
+    }
+    let diag = a.dir.join("diagnostics.csv");
+    if diag.exists() {
+        let h = diagnostics(&diag, 2)?;
+        if h.len() >= 2 {
+            plot::line(
+                &dir.join("bed_height.png"),
+                "Bed height (mean column top)",
+                "t (s)",
+                "height (m)",
+                &h,
+            )?;
+            figures.push(("Bed height", "report/bed_height.png".into()));
+        }
+    }
+    let summary: Option<bed_sim::io::Summary> = std::fs::read_to_string(a.dir.join("summary.json"))
+        .ok()
+        .and_then(|s| serde_json::from_str(&s).ok());
+    let pvd = a.dir.join("particles.pvd");
+    if let (Some(sm), true) = (&summary, pvd.exists()) {
+        let entries = pvd_entries(&pvd)?;
+        let n = a.snapshots.min(entries.len());
+        for k in 0..n {
+            let idx = if n == 1 {
+                entries.len() - 1
+            } else {
+                k * (entries.len() - 1) / (n - 1)
+            };
+            let (time, file) = &entries[idx];
+            let path = a.dir.join(file);
+            let get = |name| bed_sim::vtk::read_array(&path, name).map_err(CliError::Sim);
+            let (pts, r, h0) = (get("Points")?, get("radius")?, get("initial_height")?);
+            let discs: Vec<_> = (0..r.len())
+                .map(|i| (pts[3 * i], pts[3 * i + 1], r[i], h0[i]))
+                .collect();
+            let png = format!("snapshot_{k}.png");
+            plot::particles(
+                &dir.join(&png),
+                &format!("t = {time:.3} s"),
+                sm.scene.bed.width,
+                sm.scene.bed.height,
+                &discs,
+            )?;
+            figures.push(("Snapshot", format!("report/{png}")));
+        }
+    }
+    let md = a.dir.join("report.md");
+    std::fs::write(&md, markdown(a, st, summary.as_ref(), &figures)).map_err(read_io(&md))?;
+    Ok(md)
+}
+
+fn markdown(
+    a: &ReportArgs,
+    st: &Stats,
+    sm: Option<&bed_sim::io::Summary>,
+    figures: &[(&str, String)],
+) -> String {
+    let mut s = format!("# Run report: {}\n\n", a.dir.display());
+    if let Some(sm) = sm {
+        let sc = &sm.scene;
+        let _ = writeln!(
+            s,
+            "Drag `{}`, porosity `{:?}`, {} x {} cells over {} x {} x {} m, fluid step {} s \
+             with {} DEM sub-steps; bed weight {:.0} Pa; {:.1} s of wall time.\n",
+            sc.coupling.drag,
+            sc.coupling.porosity,
+            sc.grid.nx,
+            sc.grid.ny,
+            sc.bed.width,
+            sc.bed.height,
+            sc.bed.thickness,
+            sc.time.fluid_dt,
+            sm.dem_substeps,
+            sm.bed_weight_pa,
+            sm.wall_seconds
+        );
+    }
+    let _ = writeln!(s, "| quantity | value |\n|---|---|");
+    let _ = writeln!(s, "| bed time simulated | {:.4} s |", st.t_end);
+    let _ = writeln!(s, "| statistics from | {} s |", a.t_startup);
+    let _ = writeln!(s, "| mean dp | {:.1} Pa |", st.mean);
+    let _ = writeln!(s, "| std dp | {:.1} Pa |", st.std);
+    let f = st
+        .frequency
+        .map_or("none in 0.5-20 Hz".into(), |f| format!("{f:.3} Hz"));
+    let _ = writeln!(s, "| dominant frequency | {f} |");
+    let _ = writeln!(s, "| largest one-step jump | {:.1} Pa |", st.jump);
+    if let Some(e) = sm.and_then(|m| m.expansion_at_0_2_s) {
+        let _ = writeln!(s, "| expansion at 0.2 s | {:+.1} % |", 100.0 * e);
+    }
+    s.push('\n');
+    for (name, file) in figures {
+        let _ = writeln!(s, "![{name}]({file})\n");
+    }
+    s
 }

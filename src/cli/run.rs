@@ -137,35 +137,156 @@ mod rayon_pool {
 pub struct RunArgs {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Output folder: pressure_drop.csv (t,dp), diagnostics.csv, final_particles.csv,
+    /// Output folder: pressure_drop.csv (t,dp), diagnostics.csv, vtk/ with
+    /// particles.pvd and gas.pvd (ParaView), checkpoint.bin, final_particles.csv,
     /// summary.json.
-    #[arg(long)]
-    out: PathBuf,
-    /// Overwrite an output folder that already holds a run.
+    #[arg(long, required_unless_present = "resume")]
+    out: Option<PathBuf>,
+    /// Overwrite an output folder that already holds a run (its snapshots and
+    /// checkpoint are removed first).
     #[arg(long)]
     force: bool,
+    /// Continue the stopped or killed run in this folder from its checkpoint.bin, bit
+    /// for bit as if it had never stopped; with --t-end, extend a finished run. The
+    /// scene is the one saved in the checkpoint: no scene file or other overrides.
+    #[arg(
+        long,
+        value_name = "DIR",
+        conflicts_with_all = ["out", "scene", "drag", "e", "mu", "kn", "porosity", "bed", "force"]
+    )]
+    resume: Option<PathBuf>,
+    /// No progress output (errors and the final JSON line only).
+    #[arg(long, short)]
+    quiet: bool,
 }
 
-pub fn run(a: RunArgs) -> Result<(), CliError> {
-    let scene = a.scene.scene()?;
-    if a.out.join("summary.json").exists() && !a.force {
-        return Err(CliError::BadOption {
-            option: "--out",
-            message: format!(
-                "{} already holds a run (summary.json); use --force to overwrite",
-                a.out.display()
-            ),
+/// Progress of a run: a bar with bed time, speed, ETA and the current Delta p when
+/// standard error is a terminal; otherwise a plain line every 0.1 s of bed time.
+struct Reporter {
+    bar: Option<indicatif::ProgressBar>,
+    quiet: bool,
+    t_end: f64,
+    next_line: f64,
+    started: std::time::Instant,
+    t_start: f64,
+}
+
+impl Reporter {
+    fn new(quiet: bool, t_start: f64, t_end: f64) -> Self {
+        use std::io::IsTerminal;
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let bar = indicatif::ProgressBar::new(1000);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:30} t = {msg} | elapsed {elapsed} | ETA {eta}",
+                )
+                .expect("a valid template"),
+            );
+            bar
         });
+        Self {
+            bar,
+            quiet,
+            t_end,
+            next_line: t_start + 0.1,
+            started: std::time::Instant::now(),
+            t_start,
+        }
     }
-    let (par, threads) = a.scene.par()?;
-    let pool = rayon::ThreadPoolBuilder::new()
+
+    fn update(&mut self, d: &bed_sim::Diagnostics, steps: u64) {
+        if self.quiet {
+            return;
+        }
+        let wall = self.started.elapsed().as_secs_f64().max(1e-9);
+        let speed = (d.t - self.t_start) / wall;
+        match &self.bar {
+            Some(bar) if steps % 100 == 0 => {
+                bar.set_position((1000.0 * d.t / self.t_end) as u64);
+                bar.set_message(format!(
+                    "{:.3} / {} s | dp = {:.0} Pa | {:.2e} bed s per wall s",
+                    d.t, self.t_end, d.dp, speed
+                ));
+            }
+            None if d.t >= self.next_line => {
+                eprintln!(
+                    "t = {:.2} s  dp = {:.0} Pa  speed {:.2e} bed s/wall s  ETA {:.0} s",
+                    d.t,
+                    d.dp,
+                    speed,
+                    (self.t_end - d.t) / speed.max(1e-12)
+                );
+                self.next_line += 0.1;
+            }
+            _ => {}
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, CliError> {
+    rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| CliError::BadOption {
             option: "--threads",
             message: e.to_string(),
-        })?;
-    pool.install(|| {
+        })
+}
+
+fn print_summary(summary: &bed_sim::io::Summary, out: &std::path::Path) {
+    println!(
+        "{}",
+        serde_json::json!({
+            "dp_mean_pa": summary.dp_mean_pa,
+            "dp_std_pa": summary.dp_std_pa,
+            "frequency_hz": summary.frequency_hz,
+            "t_end": summary.t_end,
+            "wall_seconds": summary.wall_seconds,
+            "out": out.display().to_string(),
+        })
+    );
+}
+
+pub fn run(a: RunArgs) -> Result<(), CliError> {
+    if let Some(dir) = &a.resume {
+        return resume(&a, dir);
+    }
+    let out = a.out.clone().expect("clap requires --out without --resume");
+    let scene = a.scene.scene()?;
+    if out.join("summary.json").exists() || out.join(bed_sim::CHECKPOINT).exists() {
+        if !a.force {
+            return Err(CliError::BadOption {
+                option: "--out",
+                message: format!(
+                    "{} already holds a run; use --force to overwrite it, or --resume {} to continue it",
+                    out.display(),
+                    out.display()
+                ),
+            });
+        }
+        for old in [
+            "vtk",
+            "particles.pvd",
+            "gas.pvd",
+            bed_sim::CHECKPOINT,
+            "summary.json",
+        ] {
+            let p = out.join(old);
+            let _ = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else {
+                std::fs::remove_file(&p)
+            };
+        }
+    }
+    let (par, threads) = a.scene.par()?;
+    thread_pool(threads)?.install(|| {
         let (bed, fresh) = match &a.scene.bed {
             Some(path) => (
                 bed_sim::io::read_particles(path, scene.particles.density)
@@ -174,32 +295,43 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
             ),
             None => prepared_bed(&scene, &a.scene.beds, par).map_err(CliError::Sim)?,
         };
-        eprintln!(
-            "bed {}: {} particles; running {} s of bed time with {}",
-            if fresh { "prepared" } else { "reused" },
-            bed.len(),
-            scene.time.t_end,
-            scene.coupling.drag
-        );
-        let mut next = 0.1f64;
-        let summary = run_scene(&scene, bed, Some(&a.out), par, |d, _| {
-            if d.t >= next {
-                eprintln!("t = {:.2} s  dp = {:.0} Pa", d.t, d.dp);
-                next += 0.1;
-            }
-        })
-        .map_err(CliError::Sim)?;
-        println!(
-            "{}",
-            serde_json::json!({
-                "dp_mean_pa": summary.dp_mean_pa,
-                "dp_std_pa": summary.dp_std_pa,
-                "frequency_hz": summary.frequency_hz,
-                "t_end": summary.t_end,
-                "wall_seconds": summary.wall_seconds,
-                "out": a.out.display().to_string(),
-            })
-        );
+        if !a.quiet {
+            eprintln!(
+                "bed {}: {} particles; running {} s of bed time with {}",
+                if fresh { "prepared" } else { "reused" },
+                bed.len(),
+                scene.time.t_end,
+                scene.coupling.drag
+            );
+        }
+        let mut rep = Reporter::new(a.quiet, 0.0, scene.time.t_end);
+        let summary = run_scene(&scene, bed, Some(&out), par, |d, sim| {
+            rep.update(d, sim.steps());
+        });
+        rep.finish();
+        print_summary(&summary.map_err(CliError::Sim)?, &out);
+        Ok(())
+    })
+}
+
+fn resume(a: &RunArgs, dir: &std::path::Path) -> Result<(), CliError> {
+    let (par, threads) = a.scene.par()?;
+    thread_pool(threads)?.install(|| {
+        let mut rep: Option<Reporter> = None;
+        let t_end = a.scene.t_end;
+        let summary = bed_sim::resume_run(dir, t_end, par, |d, sim| {
+            let r = rep.get_or_insert_with(|| {
+                if !a.quiet {
+                    eprintln!("resumed at t = {:.4} s", d.t);
+                }
+                Reporter::new(a.quiet, d.t, sim.scene().time.t_end)
+            });
+            r.update(d, sim.steps());
+        });
+        if let Some(r) = &rep {
+            r.finish();
+        }
+        print_summary(&summary.map_err(CliError::Sim)?, dir);
         Ok(())
     })
 }
@@ -229,8 +361,22 @@ pub fn prepare(a: PrepareArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+#[derive(Debug, clap::Args)]
+pub struct SceneCmdArgs {
+    /// Speed-accuracy preset: quick (fluid step 2e-5 s with the adaptive gas step, 10
+    /// DEM steps per collision, Euler), seed (the seed's settings), fine (fluid step
+    /// 5e-6 s, 40 DEM steps per collision, 30 x 90 cells). Costs and effects:
+    /// docs/performance.md.
+    #[arg(long, default_value = "seed")]
+    preset: String,
+}
+
 /// `fluidbed scene`: the seed's Tsuji bed as TOML, the starting point of a scene file.
-pub fn scene() -> Result<(), CliError> {
-    print!("{}", Scene::default().to_toml());
+pub fn scene(a: SceneCmdArgs) -> Result<(), CliError> {
+    let s = Scene::preset(&a.preset).map_err(|e| CliError::BadOption {
+        option: "--preset",
+        message: e.to_string(),
+    })?;
+    print!("{}", s.to_toml());
     Ok(())
 }

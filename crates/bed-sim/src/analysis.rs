@@ -16,13 +16,13 @@ pub fn mean_std(x: &[f64]) -> (f64, f64) {
     (m, v.sqrt())
 }
 
-/// The dominant frequency (Hz) of a signal sampled every `dt` (s), between `f_min` and
-/// `f_max`: a Hann-windowed periodogram of the mean-removed signal, block-averaged to a
-/// sampling interval of at most 1 ms first (the fluid step is far finer than any bubble
-/// frequency), zero-padded eightfold, with parabolic interpolation of the peak bin.
-/// `None` if the band holds no bin.
+/// The power spectrum of a signal sampled every `dt` (s): a Hann-windowed periodogram
+/// of the mean-removed signal, block-averaged to a sampling interval of at most 1 ms
+/// first (the fluid step is far finer than any bubble frequency), zero-padded eightfold.
+/// Returns the bin width `df` (Hz) and the power of bins `0..nfft/2` (arbitrary units);
+/// `None` for fewer than 8 blocks.
 #[must_use]
-pub fn dominant_frequency(x: &[f64], dt: f64, f_min: f64, f_max: f64) -> Option<f64> {
+pub fn spectrum(x: &[f64], dt: f64) -> Option<(f64, Vec<f64>)> {
     let block = ((1e-3 / dt).floor() as usize).max(1);
     let y: Vec<f64> = x
         .chunks_exact(block)
@@ -46,15 +46,23 @@ pub fn dominant_frequency(x: &[f64], dt: f64, f_min: f64, f_max: f64) -> Option<
         })
         .collect();
     FftPlanner::new().plan_fft_forward(nfft).process(&mut buf);
-    let df = 1.0 / (nfft as f64 * h);
+    let power = buf[..nfft / 2].iter().map(|c| c.norm_sqr()).collect();
+    Some((1.0 / (nfft as f64 * h), power))
+}
+
+/// The dominant frequency (Hz) of a signal sampled every `dt` (s), between `f_min` and
+/// `f_max`: the peak of [`spectrum`] in the band, with parabolic interpolation of the
+/// peak bin. `None` if the band holds no bin.
+#[must_use]
+pub fn dominant_frequency(x: &[f64], dt: f64, f_min: f64, f_max: f64) -> Option<f64> {
+    let (df, power) = spectrum(x, dt)?;
     let lo = ((f_min / df).ceil() as usize).max(1);
-    let hi = ((f_max / df).floor() as usize).min(nfft / 2 - 1);
+    let hi = ((f_max / df).floor() as usize).min(power.len() - 2);
     if lo >= hi {
         return None;
     }
-    let power = |k: usize| buf[k].norm_sqr();
-    let k = (lo..=hi).max_by(|&a, &b| power(a).total_cmp(&power(b)))?;
-    let (a, b, c) = (power(k - 1), power(k), power(k + 1));
+    let k = (lo..=hi).max_by(|&a, &b| power[a].total_cmp(&power[b]))?;
+    let (a, b, c) = (power[k - 1], power[k], power[k + 1]);
     let den = a - 2.0 * b + c;
     let shift = if den != 0.0 { 0.5 * (a - c) / den } else { 0.0 };
     Some((k as f64 + shift.clamp(-0.5, 0.5)) * df)

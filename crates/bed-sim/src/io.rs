@@ -68,6 +68,8 @@ pub struct CsvLog {
     file: std::fs::File,
     buf: String,
     path: String,
+    /// Bytes in the file after the last flush.
+    written: u64,
 }
 
 impl CsvLog {
@@ -79,7 +81,40 @@ impl CsvLog {
             file,
             buf: String::new(),
             path: path.display().to_string(),
+            written: header.len() as u64 + 1,
         })
+    }
+
+    /// Reopens `path` cut back to its first `len` bytes (the length recorded with a
+    /// checkpoint), to append from there.
+    pub fn resume(path: &Path, len: u64) -> Result<Self, SimError> {
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(io_err(path))?;
+        let now = file.metadata().map_err(io_err(path))?.len();
+        if now < len {
+            return Err(SimError::Io {
+                path: path.display().to_string(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!("{now} bytes, shorter than the checkpoint's {len}"),
+                ),
+            });
+        }
+        file.set_len(len).map_err(io_err(path))?;
+        Ok(Self {
+            file,
+            buf: String::new(),
+            path: path.display().to_string(),
+            written: len,
+        })
+    }
+
+    /// Bytes in the file after the last flush.
+    #[must_use]
+    pub fn written(&self) -> u64 {
+        self.written
     }
 
     /// Queues one row (without the newline).
@@ -97,9 +132,32 @@ impl CsvLog {
                 path: self.path.clone(),
                 source,
             })?;
+        self.written += self.buf.len() as u64;
         self.buf.clear();
         Ok(())
     }
+}
+
+/// The `dp` column of a `pressure_drop.csv` (`t,dp`).
+pub fn read_pressure_drop(path: &Path) -> Result<Vec<f64>, SimError> {
+    let file = std::fs::File::open(path).map_err(io_err(path))?;
+    let mut dp = Vec::new();
+    for (n, line) in std::io::BufReader::new(file).lines().enumerate().skip(1) {
+        let line = line.map_err(io_err(path))?;
+        let v = line
+            .split(',')
+            .nth(1)
+            .and_then(|x| x.parse::<f64>().ok())
+            .ok_or_else(|| SimError::Io {
+                path: path.display().to_string(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!("line {}: '{line}' is not t,dp", n + 1),
+                ),
+            })?;
+        dp.push(v);
+    }
+    Ok(dp)
 }
 
 /// The run's summary, written as `summary.json`.

@@ -17,12 +17,14 @@ pub mod io;
 mod run;
 mod scene;
 mod sim;
+pub mod vtk;
 
-pub use run::{prepared_bed, run_scene};
+pub use run::{CHECKPOINT, prepared_bed, resume_run, run_scene};
 pub use scene::{
-    BedSpec, DemSpec, GasSpec, GridSpec, ParticleSpec, PreparationSpec, Scene, SceneError, TimeSpec,
+    BedSpec, DemSpec, GasSpec, GridSpec, PRESETS, ParticleSpec, PreparationSpec, Scene, SceneError,
+    TimeSpec,
 };
-pub use sim::{Diagnostics, PreparedBed, Simulation, in_id_order, prepare};
+pub use sim::{Diagnostics, PreparedBed, SimState, Simulation, in_id_order, prepare};
 
 /// Errors of a simulation, with the context a user needs.
 #[derive(Debug, thiserror::Error)]

@@ -45,6 +45,24 @@ pub struct OutputSpec {
     pub diagnostics_every: u64,
     /// Fluid steps between flushes of the CSV files (whole rows only).
     pub flush_every: u64,
+    /// Bed time between ParaView snapshots (s): `vtk/particles_*.vtp` and
+    /// `vtk/gas_*.vti`, collected in `particles.pvd` and `gas.pvd`; 0 writes none.
+    /// About 0.3 MB per snapshot of the seed's bed.
+    #[serde(default = "default_vtk_every")]
+    pub vtk_every: f64,
+    /// Bed time between checkpoints (s), from which `fluidbed run --resume` continues
+    /// bit for bit; 0 writes none (a final one is still written). About 2 MB each for
+    /// the seed's bed, written atomically over the previous one.
+    #[serde(default = "default_checkpoint_every")]
+    pub checkpoint_every: f64,
+}
+
+fn default_vtk_every() -> f64 {
+    0.05
+}
+
+fn default_checkpoint_every() -> f64 {
+    0.1
 }
 
 impl Default for OutputSpec {
@@ -52,6 +70,8 @@ impl Default for OutputSpec {
         Self {
             diagnostics_every: 100,
             flush_every: 1000,
+            vtk_every: default_vtk_every(),
+            checkpoint_every: default_checkpoint_every(),
         }
     }
 }
@@ -264,7 +284,47 @@ fn range(
     }
 }
 
+/// Names of the speed–accuracy presets of [`Scene::preset`].
+pub const PRESETS: [&str; 3] = ["quick", "seed", "fine"];
+
 impl Scene {
+    /// The seed's bed with one of the speed–accuracy presets (docs/performance.md has
+    /// their measured cost and effect):
+    /// - `seed`: the seed's settings ([`Scene::default`]);
+    /// - `quick`: fluid step 2e-5 s with the adaptive gas step, 10 DEM steps per collision
+    ///   time, first-order Euler (the seed's integrator);
+    /// - `fine`: fluid step 5e-6 s, 40 DEM steps per collision time, a 30 × 90 grid
+    ///   (5 × 10 mm cells, still wider than a particle).
+    ///
+    /// `quick` and `fine` change DEM settings, which are part of the bed key: each
+    /// prepares (and caches) its own packed bed with its own settings.
+    pub fn preset(name: &str) -> Result<Self, SceneError> {
+        let mut s = Self::default();
+        match name {
+            "seed" => {}
+            "quick" => {
+                s.time.fluid_dt = 2e-5;
+                s.time.adaptive_gas_dt = true;
+                s.dem.steps_per_collision = 10.0;
+                s.dem.integrator = Integrator::Euler;
+            }
+            "fine" => {
+                s.time.fluid_dt = 5e-6;
+                s.dem.steps_per_collision = 40.0;
+                s.grid.nx = 30;
+                s.grid.ny = 90;
+            }
+            other => {
+                return Err(SceneError::Range {
+                    key: "preset",
+                    value: other.to_string(),
+                    allowed: format!("one of {}", PRESETS.join(", ")),
+                });
+            }
+        }
+        Ok(s)
+    }
+
     /// Parses TOML (unknown keys refused) and validates.
     pub fn from_toml(text: &str) -> Result<Self, SceneError> {
         let s: Scene = toml::from_str(text).map_err(|e| SceneError::Parse(e.to_string()))?;
@@ -480,6 +540,18 @@ impl Scene {
             "output.flush_every",
             o.flush_every,
             ">= 1 fluid step",
+        )?;
+        range(
+            o.vtk_every >= 0.0,
+            "output.vtk_every",
+            o.vtk_every,
+            ">= 0 s (0: no snapshots)",
+        )?;
+        range(
+            o.checkpoint_every >= 0.0,
+            "output.checkpoint_every",
+            o.checkpoint_every,
+            ">= 0 s (0: only a final checkpoint)",
         )?;
         let pr = &self.preparation;
         range(

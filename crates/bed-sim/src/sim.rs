@@ -116,7 +116,61 @@ pub struct Simulation {
     par: Par,
 }
 
+/// The changing state of a [`Simulation`] (particles with contact history, gas, time):
+/// [`Simulation::restore`] continues from it bit for bit. Serialisable (a checkpoint).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SimState {
+    world: dem_contact::WorldState,
+    gas: fv_gas::GasState,
+    eps: Vec<f64>,
+    forces: Vec<[f64; 3]>,
+    t: f64,
+    steps: u64,
+}
+
 impl Simulation {
+    /// A copy of the changing state, for a checkpoint.
+    #[must_use]
+    pub fn state(&self) -> SimState {
+        SimState {
+            world: self.world.state(),
+            gas: self.gas.state(),
+            eps: self.eps.clone(),
+            forces: self.forces.clone(),
+            t: self.t,
+            steps: self.steps,
+        }
+    }
+
+    /// The simulation of `scene` continued from `state` (taken by
+    /// [`Simulation::state`] of a run of the same scene): stepping it gives the same
+    /// results, bit for bit, as the run the state came from.
+    pub fn restore(scene: &Scene, state: SimState, par: Par) -> Result<Self, SimError> {
+        let mut sim = Self::try_new(scene, state.world.particles().clone(), par)?;
+        if state.eps.len() != sim.eps.len() || state.forces.len() != sim.forces.len() {
+            return Err(SimError::Io {
+                path: "checkpoint".into(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    "the state is of another grid or particle count than the scene",
+                ),
+            });
+        }
+        sim.world.restore(state.world)?;
+        sim.gas.restore(state.gas)?;
+        sim.eps = state.eps;
+        sim.forces = state.forces;
+        sim.t = state.t;
+        sim.steps = state.steps;
+        Ok(sim)
+    }
+
+    /// Fluid steps taken.
+    #[must_use]
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
     /// Sets up the gas at rest around the `packed` bed.
     pub fn try_new(scene: &Scene, packed: Particles, par: Par) -> Result<Self, SimError> {
         scene.validate()?;

@@ -157,3 +157,33 @@ fn a_fluid_step_over_the_gas_limit_stops_the_run_unless_adaptive() {
         assert!(d.dp.is_finite());
     }
 }
+
+#[test]
+fn a_restored_state_continues_bit_for_bit() {
+    // Fluidized with a jet so contacts, history and the gas all change; the state goes
+    // through postcard (the checkpoint format) on the way.
+    let mut s = small_bed(10);
+    s.inlets = vec![Inlet::new(0.025, 0.035, 20.0)];
+    s.preparation.t_min = 0.05;
+    s.preparation.t_max = 0.1;
+    s.validate().unwrap();
+    let bed = prepare(&s, Par::Seq).unwrap();
+    let mut a = Simulation::try_new(&s, bed.particles, Par::Seq).unwrap();
+    for _ in 0..300 {
+        a.step().unwrap();
+    }
+    let bytes = postcard::to_allocvec(&a.state()).unwrap();
+    let state: bed_sim::SimState = postcard::from_bytes(&bytes).unwrap();
+    assert_eq!(state, a.state());
+    let mut b = Simulation::restore(&s, state, Par::Seq).unwrap();
+    for _ in 0..700 {
+        let da = a.step().unwrap();
+        let db = b.step().unwrap();
+        assert_eq!(da, db);
+    }
+    assert_eq!(a.state(), b.state());
+    assert!(
+        a.world().neighbour_builds() > 1,
+        "the list was rebuilt on the way"
+    );
+}

@@ -41,7 +41,7 @@ mod world;
 pub use law::{ContactLaw, ContactModel, HertzMindlin, LinearSpringDashpot, damping_ratio};
 pub use particles::Particles;
 pub use wall::Wall;
-pub use world::{Dimension, Integrator, World, WorldSettings};
+pub use world::{Dimension, Integrator, World, WorldSettings, WorldState};
 
 /// How a hot loop may use threads. Results are bit-identical either way.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -5,7 +5,8 @@
 use crate::Particles;
 
 /// Neighbour pairs with their per-pair buffers.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct NeighbourList {
     /// Pairs `(i, j)`, `i < j`, sorted by `i` then `j`.
     pub pairs: Vec<[u32; 2]>,

@@ -6,6 +6,7 @@ use std::f64::consts::PI;
 /// The [`World`](crate::World) reorders particles by neighbour cell from time to time;
 /// `id` keeps each particle's identity (its index at insertion).
 #[derive(Debug, Clone, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Particles {
     /// Identity: the index at insertion.
     pub id: Vec<u32>,

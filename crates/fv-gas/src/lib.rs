@@ -47,7 +47,7 @@ mod pressure;
 mod solver;
 
 pub use grid::Grid;
-pub use solver::{GasSolver, MAX_SUBSTEPS, StepReport};
+pub use solver::{GasSolver, GasState, MAX_SUBSTEPS, StepReport};
 
 /// Molar mass of dry air (kg/mol).
 pub const AIR_MOLAR_MASS: f64 = 0.028_964_7;

@@ -51,6 +51,21 @@ pub struct StepReport {
     pub substeps: usize,
 }
 
+/// Everything of a [`GasSolver`] that carries from one step to the next — face
+/// velocities, pressure (the predictor's first guess), porosity, step count — so that
+/// [`GasSolver::restore`] on a solver built with the same grid, settings and boundaries
+/// continues bit for bit (checkpoint and restart; the pressure factorisation is redone
+/// from the same coefficients, which gives the same factor). Serialisable with the
+/// `serde` feature.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct GasState {
+    u: [Vec<f64>; 3],
+    p: Vec<f64>,
+    eps: Vec<f64>,
+    steps: u64,
+}
+
 /// Most sub-steps [`GasSolver::step_adaptive`] cuts a step into before giving up.
 pub const MAX_SUBSTEPS: usize = 256;
 
@@ -304,6 +319,38 @@ impl GasSolver {
             rhs: vec![0.0; n],
             steps: 0,
         })
+    }
+
+    /// A copy of the state that carries between steps, for a checkpoint.
+    #[must_use]
+    pub fn state(&self) -> GasState {
+        GasState {
+            u: self.u.clone(),
+            p: self.p.clone(),
+            eps: self.eps.clone(),
+            steps: self.steps,
+        }
+    }
+
+    /// Continues from `state`, taken by [`GasSolver::state`] of a solver on the same
+    /// grid; refuses one of another size.
+    pub fn restore(&mut self, state: GasState) -> Result<(), GasError> {
+        let sizes_match = state.p.len() == self.p.len()
+            && state.eps.len() == self.eps.len()
+            && (0..3).all(|d| state.u[d].len() == self.u[d].len());
+        if !sizes_match {
+            return Err(GasError::Field {
+                field: "state",
+                index: state.p.len(),
+                value: self.p.len() as f64,
+                allowed: "a state of a solver on the same grid",
+            });
+        }
+        self.set_porosity(&state.eps)?;
+        self.u = state.u;
+        self.p = state.p;
+        self.steps = state.steps;
+        Ok(())
     }
 
     /// The grid.
