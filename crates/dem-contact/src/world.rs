@@ -877,11 +877,17 @@ impl World {
         let dt = self.dt;
         let model = self.model;
         let n = self.p.len();
+        // The gather zeroes what it reads, so the sums start clean without a pass of
+        // their own; planar mode keeps the z torque in the unused z of `sum_f`.
         let (sf, st) = (&mut self.sum_f, &mut self.sum_t);
-        sf.clear();
-        sf.resize(n, [0.0; 3]);
-        st.clear();
-        st.resize(n, [0.0; 3]);
+        if sf.len() != n {
+            sf.clear();
+            sf.resize(n, [0.0; 3]);
+        }
+        if D3 && st.len() != n {
+            st.clear();
+            st.resize(n, [0.0; 3]);
+        }
         let nl = &mut self.nl;
         let (pairs, coef) = (&nl.pairs, &nl.coef);
         if D3 {
@@ -933,10 +939,10 @@ impl World {
                 let (f, t) = contact2(&model, coef, rs - r, nv, rel, wz, dt, &mut h[0]);
                 sf[i][0] += f[0];
                 sf[i][1] += f[1];
+                sf[i][2] += t;
                 sf[j][0] -= f[0];
                 sf[j][1] -= f[1];
-                st[i][2] += t;
-                st[j][2] += t;
+                sf[j][2] += t;
             }
         }
     }
@@ -958,7 +964,12 @@ impl World {
         let (nl, wall_coef, wall_mask) = (&self.nl, &self.wall_coef, &self.wall_mask);
         // Par::Seq summed the pairs already (see `pair_forces_direct`).
         let direct = par == Par::Seq;
-        let (sum_f, sum_t) = (&self.sum_f, &self.sum_t);
+        for sums in [&mut self.sum_f, &mut self.sum_t] {
+            if sums.len() != n {
+                sums.clear();
+                sums.resize(n, [0.0; 3]);
+            }
+        }
         let (k2, k3) = (&self.kin2, &self.kin3);
         let Particles {
             vel: p_vel,
@@ -976,16 +987,24 @@ impl World {
                     acc: &mut [[f64; 3]],
                     alp: &mut [[f64; 3]],
                     cur_v: &mut [[f64; 3]],
-                    cur_w: &mut [[f64; 3]]| {
+                    cur_w: &mut [[f64; 3]],
+                    (sum_f, sum_t): (&mut [[f64; 3]], &mut [[f64; 3]])| {
             let base = c * PARTICLE_CHUNK;
             for l in 0..f_c.len() {
                 let i = base + l;
                 // Pairs in increasing pair order: a fixed order whatever the thread count.
-                let (mut f, mut t) = if direct {
-                    (sum_f[i], sum_t[i])
-                } else {
-                    ([0.0; 3], [0.0; 3])
-                };
+                let (mut f, mut t) = ([0.0; 3], [0.0; 3]);
+                if direct {
+                    if D3 {
+                        f = sum_f[l];
+                        t = sum_t[l];
+                        sum_t[l] = [0.0; 3];
+                    } else {
+                        f = [sum_f[l][0], sum_f[l][1], 0.0];
+                        t[2] = sum_f[l][2];
+                    }
+                    sum_f[l] = [0.0; 3];
+                }
                 let entries = if direct {
                     &nl.inc[..0]
                 } else {
@@ -1071,6 +1090,7 @@ impl World {
         };
         let wall_chunk = PARTICLE_CHUNK * stride;
         let wh = &mut self.wall_hist;
+        let (sum_f, sum_t) = (&mut self.sum_f, &mut self.sum_t);
         let (acc, alp) = (&mut self.accel, &mut self.alpha);
         const C: usize = PARTICLE_CHUNK;
         match par {
@@ -1082,8 +1102,11 @@ impl World {
                 .zip(alp.chunks_mut(C))
                 .zip(p_vel.chunks_mut(C))
                 .zip(p_omega.chunks_mut(C))
+                .zip(sum_f.chunks_mut(C).zip(sum_t.chunks_mut(C)))
                 .enumerate()
-                .for_each(|(c, ((((((a, b), d), e), f), v), w))| work(c, a, b, d, e, f, v, w)),
+                .for_each(|(c, (((((((a, b), d), e), f), v), w), s))| {
+                    work(c, a, b, d, e, f, v, w, s)
+                }),
             Par::Rayon => f_contact
                 .par_chunks_mut(C)
                 .zip(p_torque.par_chunks_mut(C))
@@ -1092,8 +1115,11 @@ impl World {
                 .zip(alp.par_chunks_mut(C))
                 .zip(p_vel.par_chunks_mut(C))
                 .zip(p_omega.par_chunks_mut(C))
+                .zip(sum_f.par_chunks_mut(C).zip(sum_t.par_chunks_mut(C)))
                 .enumerate()
-                .for_each(|(c, ((((((a, b), d), e), f), v), w))| work(c, a, b, d, e, f, v, w)),
+                .for_each(|(c, (((((((a, b), d), e), f), v), w), s))| {
+                    work(c, a, b, d, e, f, v, w, s)
+                }),
         }
     }
 }

@@ -166,8 +166,10 @@ fn identical_for_one_and_two_threads() {
         };
         let (one, builds) = run(1);
         let (two, _) = run(2);
+        let (three, _) = run(3);
         assert!(builds > 1, "the test must cross neighbour-list rebuilds");
         assert_eq!(one, two, "{dim:?}");
+        assert_eq!(one, three, "{dim:?}");
         assert_eq!(one, seq, "{dim:?}");
     }
 }
