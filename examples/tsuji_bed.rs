@@ -61,26 +61,63 @@ fn main() {
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(3);
+    // One progress bar per model on a terminal; plain lines every 0.5 s of bed time
+    // otherwise (a log file, CI).
+    let bars = {
+        use std::io::IsTerminal;
+        std::io::stderr()
+            .is_terminal()
+            .then(indicatif::MultiProgress::new)
+    };
+    let style = indicatif::ProgressStyle::with_template("{prefix:>10} {bar:28} {msg} | ETA {eta}")
+        .expect("a valid template");
     std::thread::scope(|s| {
         for _ in 0..threads {
             s.spawn(|| {
-                while let Some(model) = queue.lock().unwrap().pop() {
+                loop {
+                    // Take the next model and release the queue before running it.
+                    let next = queue.lock().unwrap().pop();
+                    let Some(model) = next else { break };
                     let mut sc = scene.clone();
                     sc.coupling.drag = model;
                     let dir = out.join(model.to_string());
+                    let bar = bars.as_ref().map(|m| {
+                        let b = m.add(indicatif::ProgressBar::new(1000));
+                        b.set_style(style.clone());
+                        b.set_prefix(model.to_string());
+                        b
+                    });
                     let mut next_report = 0.5;
+                    let start = std::time::Instant::now();
                     let r = run_scene(
                         &sc,
                         bed.clone(),
                         Some(&dir),
                         fluidbed::dem::Par::Seq,
-                        |d, _| {
-                            if d.t >= next_report {
-                                eprintln!("  {model}: t = {:.1} s, dp = {:.0} Pa", d.t, d.dp);
-                                next_report += 0.5;
+                        |d, sim| {
+                            let speed = d.t / start.elapsed().as_secs_f64().max(1e-9);
+                            match &bar {
+                                Some(b) if sim.steps() % 200 == 0 => {
+                                    b.set_position((1000.0 * d.t / t_end) as u64);
+                                    b.set_message(format!(
+                                        "t = {:.2} s, dp = {:.0} Pa, {speed:.1e} bed s/wall s",
+                                        d.t, d.dp
+                                    ));
+                                }
+                                None if d.t >= next_report => {
+                                    eprintln!(
+                                        "  {model}: t = {:.1} s, dp = {:.0} Pa, {speed:.1e} bed s/wall s",
+                                        d.t, d.dp
+                                    );
+                                    next_report += 0.5;
+                                }
+                                _ => {}
                             }
                         },
                     );
+                    if let Some(b) = bar {
+                        b.finish();
+                    }
                     results.lock().unwrap().push((model, r));
                 }
             });

@@ -121,36 +121,22 @@ fn run_writes_every_output_and_report_reads_it() {
     assert_eq!(diag.lines().count(), 1 + 50);
     let finals = std::fs::read_to_string(out.join("final_particles.csv")).unwrap();
     assert_eq!(finals.lines().count(), 1 + 300);
-    // ParaView: snapshots at t = 0 and 0.05 s, read back with vtkio; the collections
-    // list them.
+    // ParaView: snapshots at t = 0 and 0.05 s, each array parsed whole (vtkio reads
+    // the same files back in bed-sim's tests/vtk.rs); the collections list them.
     for k in [0, 5000] {
-        let vtp = vtkio::Vtk::import(out.join(format!("vtk/particles_{k:09}.vtp"))).unwrap();
-        let vtkio::model::DataSet::PolyData { pieces, .. } = vtp.data else {
-            panic!("particles are PolyData")
-        };
-        let vtkio::model::Piece::Inline(piece) = &pieces[0] else {
-            panic!("inline piece")
-        };
-        assert_eq!(piece.num_points(), 300);
-        let names: Vec<&str> = piece.data.point.iter().map(|a| a.name()).collect();
-        for want in [
-            "velocity",
-            "angular_velocity",
-            "radius",
-            "id",
-            "initial_height",
-        ] {
-            assert!(names.contains(&want), "{names:?}");
+        let vtp = out.join(format!("vtk/particles_{k:09}.vtp"));
+        let get = |name| fluidbed::sim::vtk::read_array(&vtp, name).unwrap();
+        assert_eq!(get("Points").len(), 3 * 300);
+        assert_eq!(get("velocity").len(), 3 * 300);
+        assert_eq!(get("angular_velocity").len(), 3 * 300);
+        for name in ["radius", "id", "initial_height"] {
+            assert_eq!(get(name).len(), 300, "{name}");
         }
-        let vti = vtkio::Vtk::import(out.join(format!("vtk/gas_{k:09}.vti"))).unwrap();
-        let vtkio::model::DataSet::ImageData { pieces, .. } = vti.data else {
-            panic!("gas is ImageData")
-        };
-        let vtkio::model::Piece::Inline(piece) = &pieces[0] else {
-            panic!("inline piece")
-        };
-        let names: Vec<&str> = piece.data.cell.iter().map(|a| a.name()).collect();
-        assert_eq!(names, ["eps_g", "p", "u_g"]);
+        let vti = out.join(format!("vtk/gas_{k:09}.vti"));
+        let get = |name| fluidbed::sim::vtk::read_array(&vti, name).unwrap();
+        assert_eq!(get("eps_g").len(), 6 * 15);
+        assert_eq!(get("p").len(), 6 * 15);
+        assert_eq!(get("u_g").len(), 3 * 6 * 15);
     }
     for pvd in ["particles.pvd", "gas.pvd"] {
         let text = std::fs::read_to_string(out.join(pvd)).unwrap();
