@@ -243,32 +243,12 @@ fn a_killed_run_resumes_bit_for_bit() {
         "--quiet: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    // The same run, killed (SIGKILL) some time after its second checkpoint.
+    // The same run, killed (SIGKILL) some time after its second checkpoint, then
+    // resumed and killed again at another moment: each time only whole CSV rows and a
+    // readable checkpoint may remain.
     let killed = dir.join("killed");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fluidbed"))
-        .args(args(&killed))
-        .spawn()
-        .unwrap();
     let ck = killed.join("checkpoint.bin");
-    let mut seen = 0;
-    let mut last = None;
-    while seen < 2 {
-        if let Ok(m) = std::fs::metadata(&ck) {
-            let t = m.modified().ok();
-            if t != last {
-                seen += 1;
-                last = t;
-            }
-        }
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run ended before the kill"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(137));
-    child.kill().unwrap();
-    child.wait().unwrap();
+    kill_after_checkpoints(&args(&killed), &ck, 2, 137);
     assert!(
         !killed.join("summary.json").exists(),
         "killed before the end"
@@ -276,6 +256,14 @@ fn a_killed_run_resumes_bit_for_bit() {
     let rows_at_kill = whole_rows(&killed.join("pressure_drop.csv"), 2);
     whole_rows(&killed.join("diagnostics.csv"), 5);
     assert!(rows_at_kill < 25_000);
+    let resume = ["run", "--resume", killed.to_str().unwrap(), "--quiet"].map(String::from);
+    kill_after_checkpoints(&resume, &ck, 3, 61);
+    let rows_at_second_kill = whole_rows(&killed.join("pressure_drop.csv"), 2);
+    whole_rows(&killed.join("diagnostics.csv"), 5);
+    assert!(
+        rows_at_second_kill > rows_at_kill && rows_at_second_kill < 25_000,
+        "{rows_at_kill} then {rows_at_second_kill} rows"
+    );
     // Not overwritten by accident; resumed on request.
     let o = fluidbed(&[
         "run",
@@ -308,4 +296,30 @@ fn a_killed_run_resumes_bit_for_bit() {
     }
     assert_eq!(whole_rows(&killed.join("pressure_drop.csv"), 2), 25_000);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Runs `args`, waits until `ck` has been (re)written `n` times, waits `ms` more and
+/// kills the process (SIGKILL), asserting that it was still running.
+fn kill_after_checkpoints(args: &[String], ck: &std::path::Path, n: usize, ms: u64) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fluidbed"))
+        .args(args)
+        .spawn()
+        .unwrap();
+    let mut last = std::fs::metadata(ck).and_then(|m| m.modified()).ok();
+    let mut seen = 0;
+    while seen < n {
+        let t = std::fs::metadata(ck).and_then(|m| m.modified()).ok();
+        if t.is_some() && t != last {
+            seen += 1;
+            last = t;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before the kill"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(ms));
+    child.kill().unwrap();
+    child.wait().unwrap();
 }
