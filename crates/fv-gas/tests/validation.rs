@@ -86,7 +86,7 @@ fn lid_cavity_re100_matches_ghia() {
 }
 
 #[test]
-#[ignore = "about 10 minutes: run with --ignored; result in docs/validation.md"]
+#[ignore = "about 7.5 minutes: run with --ignored; result in docs/validation.md"]
 fn lid_cavity_re1000_matches_ghia() {
     let r = cavity::run(1000.0, 128).unwrap();
     assert!(
