@@ -26,8 +26,6 @@ enum Tangential {
 struct Unknown {
     /// Face index.
     f: usize,
-    /// Lattice position.
-    p: [usize; 3],
     /// Unknown neighbour faces along −x, +x, −y, +y, −z, +z; where there is none, the
     /// face itself, whose neighbour coefficient is then 0 (a branch-free sum).
     nbf: [usize; 6],
@@ -224,7 +222,6 @@ impl GasSolver {
                         };
                         list.push(Unknown {
                             f,
-                            p,
                             nbf,
                             lo: grid.cell(lo[0], lo[1], lo[2]),
                             hi,
@@ -402,6 +399,7 @@ impl GasSolver {
         self.eps.copy_from_slice(eps);
         self.eps_old.copy_from_slice(eps);
         self.refresh_porosity();
+        self.eps_face_old.clone_from(&self.eps_face);
         Ok(())
     }
 
@@ -484,7 +482,7 @@ impl GasSolver {
 
     /// Porosity of the face `f` of component `d` (cached per step).
     #[inline]
-    fn face_eps(&self, d: usize, _p: [usize; 3], f: usize) -> f64 {
+    fn face_eps(&self, d: usize, f: usize) -> f64 {
         self.eps_face[d][f]
     }
 
@@ -501,34 +499,29 @@ impl GasSolver {
         self.eps_edge[pl][q[0] + m[0] * (q[1] + m[1] * q[2])]
     }
 
-    /// Recomputes the face and edge porosities from `eps` and `eps_old`.
+    /// Recomputes the face and edge porosities from `eps` (`eps_face_old` is the
+    /// previous step's `eps_face`, swapped in by `step`).
     fn refresh_porosity(&mut self) {
         let g = self.grid;
         for d in 0..g.dims {
             let nf = g.face_dims(d);
-            for (cur, src) in [(true, &self.eps), (false, &self.eps_old)] {
-                let out = if cur {
-                    &mut self.eps_face[d]
-                } else {
-                    &mut self.eps_face_old[d]
-                };
-                for k in 0..nf[2] {
-                    for j in 0..nf[1] {
-                        for i in 0..nf[0] {
-                            let f = g.face(d, i, j, k);
-                            let mut lo = [i, j, k];
-                            out[f] = match self.kinds[d][f] {
-                                FaceKind::Fixed { eps, .. } => eps,
-                                FaceKind::Outlet => {
-                                    lo[d] -= 1;
-                                    src[g.cell(lo[0], lo[1], lo[2])]
-                                }
-                                FaceKind::Interior => {
-                                    lo[d] -= 1;
-                                    0.5 * (src[g.cell(lo[0], lo[1], lo[2])] + src[g.cell(i, j, k)])
-                                }
-                            };
-                        }
+            let (src, out) = (&self.eps, &mut self.eps_face[d]);
+            for k in 0..nf[2] {
+                for j in 0..nf[1] {
+                    for i in 0..nf[0] {
+                        let f = g.face(d, i, j, k);
+                        let mut lo = [i, j, k];
+                        out[f] = match self.kinds[d][f] {
+                            FaceKind::Fixed { eps, .. } => eps,
+                            FaceKind::Outlet => {
+                                lo[d] -= 1;
+                                src[g.cell(lo[0], lo[1], lo[2])]
+                            }
+                            FaceKind::Interior => {
+                                lo[d] -= 1;
+                                0.5 * (src[g.cell(lo[0], lo[1], lo[2])] + src[g.cell(i, j, k)])
+                            }
+                        };
                     }
                 }
             }
@@ -610,7 +603,7 @@ impl GasSolver {
                     // Above the outlet: zero gradient, the face's own momentum leaves.
                     if let FaceKind::Outlet = self.kinds[d][f] {
                         let uo = self.u[d][f];
-                        net += rho * self.face_eps(d, p, f) * uo.max(0.0) * uo / g.h[e];
+                        net += rho * self.face_eps(d, f) * uo.max(0.0) * uo / g.h[e];
                     }
                     continue;
                 }
@@ -759,6 +752,7 @@ impl GasSolver {
             });
         }
         std::mem::swap(&mut self.eps, &mut self.eps_old);
+        std::mem::swap(&mut self.eps_face, &mut self.eps_face_old);
         for d in 0..g.dims {
             for (f, kind) in self.kinds[d].iter().enumerate() {
                 if let FaceKind::Fixed { u, .. } = *kind {
@@ -816,18 +810,15 @@ impl GasSolver {
         ex: &Exchange,
     ) -> Result<StepReport, GasError> {
         check(dt.is_finite() && dt > 0.0, "dt", dt, "> 0 s")?;
-        let n = self.grid.cells();
-        check_field("eps_g", eps_new, n, |e| e > 0.0 && e <= 1.0, "in (0, 1]")?;
         let limit = self.max_stable_dt();
-        let mut left_pieces = if dt <= limit {
-            1
-        } else {
-            (dt / (0.9 * limit)).ceil() as usize
-        };
-        if left_pieces > MAX_SUBSTEPS {
-            // Refused whole, with the limit, as `step` would.
+        let mut left_pieces = (dt / (0.9 * limit)).ceil() as usize;
+        if dt <= limit || left_pieces > MAX_SUBSTEPS {
+            // Within the limit: the plain step, no scratch. Beyond MAX_SUBSTEPS:
+            // refused whole, with the limit, as `step` does.
             return self.step(dt, eps_new, ex);
         }
+        let n = self.grid.cells();
+        check_field("eps_g", eps_new, n, |e| e > 0.0 && e <= 1.0, "in (0, 1]")?;
         let eps_start = self.eps.clone();
         let mut eps_sub = vec![0.0; n];
         let mut left = dt;
@@ -899,7 +890,7 @@ impl GasSolver {
                             continue;
                         }
                         let p = [i, j, k];
-                        let eps_f = self.face_eps(d, p, f);
+                        let eps_f = self.face_eps(d, f);
                         let eps_f_old = self.eps_face_old[d][f];
                         let (a_ex, b_ex) = {
                             let mut lo = p;
@@ -1004,7 +995,7 @@ impl GasSolver {
         };
         match self.settings.pressure_form {
             PressureForm::Gradient => gp,
-            PressureForm::PorosityWeighted => self.face_eps(d, x.p, x.f) * gp,
+            PressureForm::PorosityWeighted => self.face_eps(d, x.f) * gp,
         }
     }
 
@@ -1085,7 +1076,7 @@ impl GasSolver {
             }
             for k in 0..self.unknown[d].len() {
                 let x = self.unknown[d][k];
-                let eps_f = self.face_eps(d, x.p, x.f);
+                let eps_f = self.face_eps(d, x.f);
                 let gform = match self.settings.pressure_form {
                     PressureForm::Gradient => 1.0,
                     PressureForm::PorosityWeighted => eps_f,
@@ -1135,8 +1126,8 @@ impl GasSolver {
                 hi[d] += 1;
                 let fl = g.face(d, i, j, k);
                 let fh = g.face(d, hi[0], hi[1], hi[2]);
-                let out = self.face_eps(d, hi, fh) * area * self.u[d][fh];
-                let inn = self.face_eps(d, [i, j, k], fl) * area * self.u[d][fl];
+                let out = self.face_eps(d, fh) * area * self.u[d][fh];
+                let inn = self.face_eps(d, fl) * area * self.u[d][fl];
                 net += out - inn;
                 scale = scale.max(out.abs()).max(inn.abs());
             }
