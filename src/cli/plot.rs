@@ -11,10 +11,9 @@ static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 fn font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
-        if register_font("sans-serif", FontStyle::Normal, FONT).is_err() {
-            // Only a malformed font file fails here; the vendored one is fixed.
-            unreachable!("the vendored DejaVu Sans parses");
-        }
+        // Only a malformed font file fails here, and the vendored one is fixed.
+        register_font("sans-serif", FontStyle::Normal, FONT)
+            .unwrap_or_else(|_| panic!("the vendored DejaVu Sans parses"));
     });
 }
 

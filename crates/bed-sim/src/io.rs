@@ -5,18 +5,25 @@ use dem_contact::Particles;
 use std::io::{BufRead, Write};
 use std::path::Path;
 
-fn io_err(path: &Path) -> impl Fn(std::io::Error) -> SimError + '_ {
+pub(crate) fn io_err(path: &Path) -> impl Fn(std::io::Error) -> SimError + '_ {
     move |source| SimError::Io {
         path: path.display().to_string(),
         source,
     }
 }
 
+/// Writes `bytes` to `path` through a temporary file and a rename, so a reader (or a
+/// restart after a kill) never sees half a file.
+pub(crate) fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), SimError> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes).map_err(io_err(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(io_err(path))
+}
+
 /// Writes particles as CSV `id,x,y,z,vx,vy,vz,wx,wy,wz,radius` with every f64 in its
 /// shortest round-trip form, so reading it back is exact. Written to a temporary file
 /// and renamed, so a reader never sees half a file.
 pub fn write_particles(path: &Path, p: &Particles) -> Result<(), SimError> {
-    let tmp = path.with_extension("tmp");
     let mut s = String::from("id,x,y,z,vx,vy,vz,wx,wy,wz,radius\n");
     for i in 0..p.len() {
         let (x, v, w) = (p.pos[i], p.vel[i], p.omega[i]);
@@ -28,8 +35,7 @@ pub fn write_particles(path: &Path, p: &Particles) -> Result<(), SimError> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     }
-    std::fs::write(&tmp, s).map_err(io_err(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io_err(path))
+    write_atomic(path, s)
 }
 
 /// Reads what [`write_particles`] wrote, with the given density (kg/m³).
@@ -189,8 +195,8 @@ pub struct Summary {
 
 /// Writes `summary.json` atomically.
 pub fn write_summary(path: &Path, s: &Summary) -> Result<(), SimError> {
-    let tmp = path.with_extension("tmp");
-    let text = serde_json::to_string_pretty(s).expect("a summary serialises");
-    std::fs::write(&tmp, text).map_err(io_err(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io_err(path))
+    write_atomic(
+        path,
+        serde_json::to_string_pretty(s).expect("a summary serialises"),
+    )
 }

@@ -1,7 +1,9 @@
 //! Running a scene to its end with output files.
 
 use crate::analysis::{dominant_frequency, mean_std};
-use crate::io::{CsvLog, Summary, read_pressure_drop, write_particles, write_summary};
+use crate::io::{
+    CsvLog, Summary, io_err, read_pressure_drop, write_atomic, write_particles, write_summary,
+};
 use crate::vtk::{write_gas_vti, write_particles_vtp, write_pvd};
 use crate::{Diagnostics, Scene, SimError, SimState, Simulation, in_id_order};
 use dem_contact::{Par, Particles};
@@ -47,13 +49,6 @@ impl Logs {
     fn flush(&mut self) -> Result<(), SimError> {
         self.dp.flush()?;
         self.diag.flush()
-    }
-}
-
-fn io_err(path: &Path) -> impl Fn(std::io::Error) -> SimError + '_ {
-    move |source| SimError::Io {
-        path: path.display().to_string(),
-        source,
     }
 }
 
@@ -202,10 +197,7 @@ fn checkpoint(
         progress: prog.clone(),
     };
     let bytes = postcard::to_allocvec(&ck).expect("a checkpoint serialises");
-    let path = dir.join(CHECKPOINT);
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).map_err(io_err(&tmp))?;
-    std::fs::rename(&tmp, &path).map_err(io_err(&path))
+    write_atomic(&dir.join(CHECKPOINT), bytes)
 }
 
 /// The time loop shared by fresh and resumed runs.

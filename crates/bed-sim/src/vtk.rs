@@ -5,20 +5,11 @@
 //! and renamed, so ParaView never reads half a file.
 
 use crate::SimError;
+use crate::io::write_atomic;
 use dem_contact::Particles;
 use fv_gas::GasSolver;
 use std::fmt::Write as _;
 use std::path::Path;
-
-fn write_atomic(path: &Path, text: &str) -> Result<(), SimError> {
-    let io = |p: &Path| {
-        let p = p.display().to_string();
-        move |source| SimError::Io { path: p, source }
-    };
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text).map_err(io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io(path))
-}
 
 fn array<I: IntoIterator<Item = f64>>(out: &mut String, name: &str, comps: usize, v: I) {
     let _ = writeln!(
