@@ -75,25 +75,25 @@ fn channel_exit_profile_converges_to_poiseuille() {
     assert!(errors[2] < 0.01, "{errors:?}");
 }
 
-#[test]
-fn lid_cavity_re100_matches_ghia() {
-    let r = cavity::run(100.0, 64).unwrap();
+/// Both centrelines within 2 % of the lid speed of Ghia, Ghia & Shin (1982).
+fn assert_matches_ghia(re: f64, n: usize) {
+    let r = cavity::run(re, n).unwrap();
     assert!(
         r.max_error.0 < 0.02 && r.max_error.1 < 0.02,
-        "{:?}",
+        "Re {re}, {n}^2: {:?}",
         r.max_error
     );
 }
 
 #[test]
+fn lid_cavity_re100_matches_ghia() {
+    assert_matches_ghia(100.0, 64);
+}
+
+#[test]
 #[ignore = "about 7.5 minutes: run with --ignored; result in docs/validation.md"]
 fn lid_cavity_re1000_matches_ghia() {
-    let r = cavity::run(1000.0, 128).unwrap();
-    assert!(
-        r.max_error.0 < 0.02 && r.max_error.1 < 0.02,
-        "{:?}",
-        r.max_error
-    );
+    assert_matches_ghia(1000.0, 128);
 }
 
 #[test]
