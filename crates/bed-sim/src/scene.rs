@@ -47,11 +47,12 @@ pub struct OutputSpec {
     pub flush_every: u64,
     /// Bed time between ParaView snapshots (s): `vtk/particles_*.vtp` and
     /// `vtk/gas_*.vti`, collected in `particles.pvd` and `gas.pvd`; 0 writes none.
-    /// About 0.3 MB per snapshot of the seed's bed.
+    /// About 0.42 MB per snapshot (particles and gas) of the seed's bed; at the default
+    /// interval, with the checkpoints, 0.5 % of the run time (docs/performance.md).
     #[serde(default = "default_vtk_every")]
     pub vtk_every: f64,
     /// Bed time between checkpoints (s), from which `fluidbed run --resume` continues
-    /// bit for bit; 0 writes none (a final one is still written). About 2 MB each for
+    /// bit for bit; 0 writes none (a final one is still written). About 1.5 MB each for
     /// the seed's bed, written atomically over the previous one.
     #[serde(default = "default_checkpoint_every")]
     pub checkpoint_every: f64,
