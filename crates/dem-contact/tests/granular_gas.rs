@@ -90,7 +90,8 @@ fn first_order_euler_drift_is_bounded() {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(12))]
 
-    /// With dissipation (e < 1 or mu > 0), the mechanical energy never rises above its
+    /// With dissipation (e < 1 or mu > 0), the mechanical energy (kinetic and both
+    /// springs' energy) never rises above its
     /// value 200 steps earlier, sampled every 200 steps (a step's own O((omega dt)^2)
     /// exchange between kinetic and spring energy is below 1e-3 of the total).
     #[test]
@@ -98,12 +99,16 @@ proptest! {
         let e = if mu < 0.05 { e.min(0.95) } else { e };
         let law = ContactLaw::Linear(LinearSpringDashpot::new(1.28e5, e, mu));
         let mut w = gas(5, law, Integrator::VelocityVerlet, 0.5, seed);
-        let mut prev = energy(&w);
+        // The tangential springs store energy that friction can hand back to the motion
+        // (found by this test at e = 0.998, mu = 0.395): the non-increasing quantity is
+        // kinetic plus normal plus tangential spring energy.
+        let mechanical = |w: &World| energy(w) + w.tangential_energy();
+        let mut prev = mechanical(&w);
         for _ in 0..10 {
             for _ in 0..200 {
                 w.step(Par::Seq).unwrap();
             }
-            let now = energy(&w);
+            let now = mechanical(&w);
             prop_assert!(now <= prev * (1.0 + 1e-3), "{prev} -> {now}");
             prev = now;
         }
