@@ -52,11 +52,7 @@ fn main() {
     let m = measure(world.particles(), 0.15, 0.004);
     let dense_steps = 30_000u64;
     let t1 = Instant::now();
-    pool.install(|| {
-        for _ in 0..dense_steps {
-            world.step(par).expect("finite state");
-        }
-    });
+    pool.install(|| world.advance(dense_steps, par).expect("finite state"));
     let dense_wall = t1.elapsed().as_secs_f64();
     let rate = (dense_steps as f64 * world.particles().len() as f64) / dense_wall;
     println!(

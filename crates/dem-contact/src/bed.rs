@@ -82,9 +82,7 @@ pub fn settle(
     let dt = world.dt();
     let mut t = 0.0;
     loop {
-        for _ in 0..check_every {
-            world.step(par)?;
-        }
+        world.advance(check_every, par)?;
         t += check_every as f64 * dt;
         let ke = world.particles().translational_energy();
         if t >= t_min && ke < ke_threshold {

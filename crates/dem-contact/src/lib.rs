@@ -32,6 +32,7 @@
 
 pub mod bed;
 pub mod collision;
+mod kernel;
 mod law;
 mod neighbours;
 mod particles;

@@ -1,6 +1,5 @@
 //! Linked-cell Verlet list: O(N) build, particles sorted by cell, pairs in memory order,
-//! a CSR incidence list for the fixed-order gather, and contact history carried across
-//! rebuilds by particle id.
+//! and contact history carried across rebuilds by particle id.
 
 use crate::Particles;
 
@@ -12,17 +11,9 @@ pub(crate) struct NeighbourList {
     pub pairs: Vec<[u32; 2]>,
     /// Tangential displacement of `i` relative to `j` (m).
     pub hist: Vec<[f64; 3]>,
-    /// Force on `i` from `j` (N); `j` receives the opposite.
-    pub force: Vec<[f64; 3]>,
-    /// `n × F_t` on `i` (N); torque on `i` is `R_i` times this, on `j` `R_j` times this.
-    pub torque_arm: Vec<[f64; 3]>,
     /// Contact constants of each pair (see `ContactModel::pair_coefficients`), filled by
     /// the world after each build.
     pub coef: Vec<[f64; 4]>,
-    /// Incidence CSR: entries of particle `p` are `inc[inc_start[p]..inc_start[p+1]]`,
-    /// each `2 * pair + (p is the pair's second particle)`, in increasing pair order.
-    pub inc_start: Vec<u32>,
-    pub inc: Vec<u32>,
     /// Positions at the last build.
     pub pos_at_build: Vec<[f64; 3]>,
     /// Verlet skin (m).
@@ -175,29 +166,6 @@ impl NeighbourList {
                 Err(_) => [0.0; 3],
             }
         }));
-        self.force.clear();
-        self.force.resize(self.pairs.len(), [0.0; 3]);
-        self.torque_arm.clear();
-        self.torque_arm.resize(self.pairs.len(), [0.0; 3]);
-        // Incidence CSR, entries in increasing pair order for each particle.
-        self.inc_start.clear();
-        self.inc_start.resize(n + 1, 0);
-        for &[i, j] in &self.pairs {
-            self.inc_start[i as usize + 1] += 1;
-            self.inc_start[j as usize + 1] += 1;
-        }
-        for q in 0..n {
-            self.inc_start[q + 1] += self.inc_start[q];
-        }
-        let mut fill = self.inc_start.clone();
-        self.inc.clear();
-        self.inc.resize(2 * self.pairs.len(), 0);
-        for (k, &[i, j]) in self.pairs.iter().enumerate() {
-            self.inc[fill[i as usize] as usize] = 2 * k as u32;
-            fill[i as usize] += 1;
-            self.inc[fill[j as usize] as usize] = 2 * k as u32 + 1;
-            fill[j as usize] += 1;
-        }
         self.pos_at_build.clear();
         self.pos_at_build.extend_from_slice(&p.pos);
         self.builds += 1;

@@ -1,10 +1,10 @@
 //! The DEM world: particles, walls, a contact model, the neighbour list and the time
 //! integrator.
 
-// The kernels index several parallel arrays with one index; iterator zips would hide
-// which particle each access belongs to.
+// Per-particle loops index several parallel arrays with one index.
 #![allow(clippy::needless_range_loop)]
 
+use crate::kernel::{self, Block, Frame, Kick};
 use crate::law::ContactModel;
 use crate::neighbours::NeighbourList;
 use crate::{ContactLaw, DemError, Par, Particles, Wall};
@@ -105,16 +105,20 @@ pub struct World {
     /// Velocities are the predicted end-of-step ones for velocity Verlet.
     kin2: Vec<[f64; 6]>,
     kin3: Vec<[f64; 10]>,
+    /// The records a section writes for the next one (swapped in after it).
+    kin2_next: Vec<[f64; 6]>,
+    kin3_next: Vec<[f64; 10]>,
     /// Set when the caller changed velocities, so the packed state must be refilled.
     kin_stale: bool,
     /// Contact constants of each particle against a wall (`m* = m`, `R* = R`).
     wall_coef: Vec<[f64; 4]>,
     inv_mass: Vec<f64>,
     inv_inertia: Vec<f64>,
-    /// Sequential path: pair forces and `Σ n × F_t` summed per particle directly, in
-    /// pair order (which is the gather's order, so the result is bit-identical).
+    /// Pair forces and `Σ n × F_t` summed per particle (see `kernel::forces`).
     sum_f: Vec<[f64; 3]>,
     sum_t: Vec<[f64; 3]>,
+    /// The blocks of the last parallel section.
+    part: Partition,
     /// Acceleration and angular acceleration at the last force evaluation (gravity and
     /// `f_ext` included); consumed before any reordering, so never permuted.
     accel: Vec<[f64; 3]>,
@@ -160,8 +164,38 @@ impl WorldState {
     }
 }
 
-const PARTICLE_CHUNK: usize = 256;
-const PAIR_CHUNK: usize = 1024;
+/// A step's parallel work (see `World::section`).
+#[derive(Debug, Clone, Copy)]
+enum Phase {
+    /// The opening kick and drift of velocity Verlet.
+    Kick(Kick),
+    /// Pair and wall forces, accelerations, the kick `h_close`, then the `next` drift;
+    /// `store`: keep the contact forces and torques in the particles.
+    Forces {
+        h_close: f64,
+        next: Option<Kick>,
+        store: bool,
+    },
+}
+
+/// Particles split into contiguous blocks, one per thread (see the `kernel` module).
+/// Derived from the neighbour list; not part of the state.
+#[derive(Debug, Clone, Default)]
+struct Partition {
+    /// Threads and neighbour build it was made for (0 threads: none yet).
+    threads: usize,
+    builds: u64,
+    /// Block `t` holds particles `bounds[t]..bounds[t + 1]`, pairs
+    /// `pair_bounds[t]..pair_bounds[t + 1]` and incoming pairs
+    /// `incoming[in_bounds[t]..in_bounds[t + 1]]`.
+    bounds: Vec<usize>,
+    pair_bounds: Vec<usize>,
+    incoming: Vec<u32>,
+    in_bounds: Vec<usize>,
+    /// The incoming pairs' own copies of the tangential history.
+    cross_hist: Vec<[f64; 3]>,
+}
+
 /// Walls are tracked per particle in a 64-bit mask.
 const MAX_WALLS: usize = 64;
 
@@ -233,12 +267,15 @@ impl World {
             nl: NeighbourList::new(sf * 2.0 * r_max),
             kin2: Vec::new(),
             kin3: Vec::new(),
+            kin2_next: Vec::new(),
+            kin3_next: Vec::new(),
             kin_stale: true,
             wall_coef: Vec::new(),
             inv_mass: Vec::new(),
             inv_inertia: Vec::new(),
             sum_f: Vec::new(),
             sum_t: Vec::new(),
+            part: Partition::default(),
             accel: Vec::new(),
             alpha: Vec::new(),
             accel_stale: true,
@@ -326,6 +363,7 @@ impl World {
         self.accel_stale = accel_stale;
         self.dt = dt;
         self.steps = steps;
+        self.part = Partition::default();
         Ok(())
     }
 
@@ -520,49 +558,90 @@ impl World {
             .sum()
     }
 
-    /// Advances one time step. Stops with [`DemError::NonFinite`] (state left as it was
-    /// computed, for inspection) if a velocity or position turns non-finite.
+    /// Advances one time step: [`World::advance`]`(1, par)`.
     pub fn step(&mut self, par: Par) -> Result<(), DemError> {
+        self.advance(1, par)
+    }
+
+    /// Advances `n` time steps with `f_ext` held, bit-identical to `n` calls of
+    /// [`World::step`] but faster: between steps inside the call, the closing half kick
+    /// of one step, the next step's opening kick and drift and the packing of the next
+    /// contact records are one pass over the particles, so that a step is one parallel
+    /// section (pairs, walls, kicks) instead of two. Stops with
+    /// [`DemError::NonFinite`] (state left as it was computed, for inspection) if a
+    /// velocity or position turns non-finite.
+    pub fn advance(&mut self, n: u64, par: Par) -> Result<(), DemError> {
+        if n == 0 {
+            return Ok(());
+        }
         if self.kin_stale {
             self.fill_kin();
         }
+        if self.accel_stale {
+            self.refresh_accel();
+        }
         match self.settings.dimension {
-            Dimension::Planar => self.step_dim::<false>(par),
-            Dimension::Spatial => self.step_dim::<true>(par),
+            Dimension::Planar => self.advance_dim::<false>(n, par),
+            Dimension::Spatial => self.advance_dim::<true>(n, par),
         }
     }
 
-    fn step_dim<const D3: bool>(&mut self, par: Par) -> Result<(), DemError> {
+    fn advance_dim<const D3: bool>(&mut self, n: u64, par: Par) -> Result<(), DemError> {
         let dt = self.dt;
-        let bad = match self.settings.integrator {
-            Integrator::VelocityVerlet => {
-                let (moved, bad) = self.kick_drift::<D3>(par, 0.5 * dt, dt);
-                if moved {
-                    self.rebuild();
-                }
-                self.pair_forces::<D3>(par);
-                self.gather::<D3>(par, 0.5 * dt);
-                bad
-            }
-            Integrator::Euler => {
-                self.pair_forces::<D3>(par);
-                self.gather::<D3>(par, 0.0);
-                let (moved, bad) = self.kick_drift::<D3>(par, dt, dt);
-                if moved {
-                    self.rebuild();
-                }
-                bad
-            }
+        let verlet = self.settings.integrator == Integrator::VelocityVerlet;
+        // Velocity Verlet: kick Δt/2, drift Δt, forces, kick Δt/2. Euler (§2.4):
+        // forces, then v += a Δt and x += v Δt.
+        let (h_close, open) = if verlet {
+            let k = Kick {
+                h_v: 0.5 * dt,
+                h_x: dt,
+                h_pred: 0.5 * dt,
+            };
+            (0.5 * dt, k)
+        } else {
+            let k = Kick {
+                h_v: dt,
+                h_x: dt,
+                h_pred: 0.0,
+            };
+            (0.0, k)
         };
-        self.steps += 1;
-        match bad {
-            usize::MAX => Ok(()),
-            i => Err(self.non_finite(i)),
+        if verlet {
+            let r = self.section::<D3>(par, Phase::Kick(open));
+            self.after_drift(r, self.steps + 1)?;
         }
+        for s in 0..n {
+            let last = s + 1 == n;
+            let next = (!verlet || !last).then_some(open);
+            let phase = Phase::Forces {
+                h_close,
+                next,
+                store: last,
+            };
+            let r = self.section::<D3>(par, phase);
+            self.steps += 1;
+            if next.is_some() {
+                // Velocity Verlet's drift here opens the next step.
+                let step = if verlet { self.steps + 1 } else { self.steps };
+                self.after_drift(r, step)?;
+            }
+        }
+        Ok(())
     }
 
-    fn non_finite(&self, i: usize) -> DemError {
-        // `i` indexes the order before any rebuild of this step; report by position.
+    /// After a drift: stops if a state is not finite, and rebuilds the neighbour list if
+    /// some particle has moved more than half the skin since the last build.
+    fn after_drift(&mut self, (max_d2, bad): (f64, usize), step: u64) -> Result<(), DemError> {
+        if bad != usize::MAX {
+            return Err(self.non_finite(bad, step));
+        }
+        if max_d2 > 0.25 * self.nl.skin * self.nl.skin {
+            self.rebuild();
+        }
+        Ok(())
+    }
+    fn non_finite(&self, i: usize, step: u64) -> DemError {
+        // Report by position, the state as it is now.
         let i = (0..self.p.len())
             .find(|&k| {
                 !self.p.pos[k]
@@ -580,7 +659,7 @@ impl World {
             index: i,
             id: self.p.id[i],
             what,
-            step: self.steps,
+            step,
         }
     }
 
@@ -692,575 +771,188 @@ impl World {
         if self.kin_stale {
             self.fill_kin();
         }
+        let phase = Phase::Forces {
+            h_close: 0.0,
+            next: None,
+            store: true,
+        };
         match self.settings.dimension {
-            Dimension::Planar => {
-                self.pair_forces::<false>(par);
-                self.gather::<false>(par, 0.0);
-            }
-            Dimension::Spatial => {
-                self.pair_forces::<true>(par);
-                self.gather::<true>(par, 0.0);
-            }
-        }
+            Dimension::Planar => self.section::<false>(par, phase),
+            Dimension::Spatial => self.section::<true>(par, phase),
+        };
     }
 
-    /// `v += a h_v`, `ω += α h_v`, then `x += v h_x`, and the packed contact state
-    /// (with the predicted velocity `v + a h_v` for velocity Verlet). Returns whether
-    /// some particle has moved more than half the skin since the last build, and the
-    /// first particle whose state is not finite (`usize::MAX` if none).
-    fn kick_drift<const D3: bool>(&mut self, par: Par, h_v: f64, h_x: f64) -> (bool, usize) {
-        if self.accel_stale {
-            self.refresh_accel();
-        }
-        let half_skin2 = 0.25 * self.nl.skin * self.nl.skin;
-        let h_pred = if self.settings.integrator == Integrator::VelocityVerlet {
-            h_v
-        } else {
-            0.0
-        };
-        let p = &mut self.p;
-        let (accel, alpha, radius) = (&self.accel, &self.alpha, &p.radius);
-        let at_build = &self.nl.pos_at_build;
-        let work = |c: usize,
-                    pos: &mut [[f64; 3]],
-                    vel: &mut [[f64; 3]],
-                    omega: &mut [[f64; 3]],
-                    k2: &mut [[f64; 6]],
-                    k3: &mut [[f64; 10]]|
-         -> (f64, usize) {
-            let base = c * PARTICLE_CHUNK;
-            let mut max_d2 = 0.0f64;
-            let mut bad = usize::MAX;
-            for l in 0..pos.len() {
-                let i = base + l;
-                let dims = if D3 { 3 } else { 2 };
-                let mut d2 = 0.0;
-                let mut vp = [0.0; 3];
-                for k in 0..dims {
-                    let a = accel[i][k];
-                    vel[l][k] += h_v * a;
-                    vp[k] = vel[l][k] + h_pred * a;
-                    pos[l][k] += h_x * vel[l][k];
-                    let d = pos[l][k] - at_build[i][k];
-                    d2 += d * d;
+    /// Blocks of particles for `threads` threads, balanced by particles plus pairs
+    /// (their costs are alike), and each block's incoming pairs, with fresh copies of
+    /// their history.
+    fn partition(&mut self, threads: usize) {
+        let part = &mut self.part;
+        let pairs = &self.nl.pairs;
+        if part.threads != threads || part.builds != self.nl.builds {
+            let n = self.p.len();
+            let first_pairs = |i: usize| pairs.partition_point(|p| (p[0] as usize) < i);
+            let work = |i: usize| i + first_pairs(i);
+            let total = work(n);
+            part.bounds.clear();
+            part.bounds.push(0);
+            for t in 1..threads {
+                let target = total * t / threads;
+                let lo = *part.bounds.last().unwrap_or(&0);
+                let (mut a, mut b) = (lo, n);
+                while a < b {
+                    let m = (a + b) / 2;
+                    if work(m) < target { a = m + 1 } else { b = m }
                 }
-                let mut wp = [0.0; 3];
-                let ks = if D3 { 0 } else { 2 };
-                for k in ks..3 {
-                    let al = alpha[i][k];
-                    omega[l][k] += h_v * al;
-                    wp[k] = omega[l][k] + h_pred * al;
-                }
-                let x = pos[l];
-                if D3 {
-                    k3[l] = [
-                        x[0], x[1], x[2], vp[0], vp[1], vp[2], wp[0], wp[1], wp[2], radius[i],
-                    ];
-                } else {
-                    k2[l] = [x[0], x[1], vp[0], vp[1], wp[2], radius[i]];
-                }
-                // A non-finite position makes d2 NaN.
-                let ok = d2.is_finite() && vp.iter().all(|v| v.is_finite());
-                if !ok && bad == usize::MAX {
-                    bad = i;
-                }
-                max_d2 = max_d2.max(d2);
+                part.bounds.push(a);
             }
-            (max_d2, bad)
-        };
-        let merge = |a: (f64, usize), b: (f64, usize)| (a.0.max(b.0), a.1.min(b.1));
-        const C: usize = PARTICLE_CHUNK;
-        // Only one of the two packed arrays is in use; the other gets empty chunks.
-        let (k2, k3) = (&mut self.kin2, &mut self.kin3);
-        let (c2, c3) = if D3 { (1, C) } else { (C, 1) };
-        let n_chunks = p.len().div_ceil(C);
-        if D3 {
-            k2.clear();
-            k2.resize(n_chunks, [0.0; 6]);
-        } else {
-            k3.clear();
-            k3.resize(n_chunks, [0.0; 10]);
-        }
-        let (max_d2, bad) = match par {
-            Par::Seq => p
-                .pos
-                .chunks_mut(C)
-                .zip(p.vel.chunks_mut(C))
-                .zip(p.omega.chunks_mut(C))
-                .zip(k2.chunks_mut(c2))
-                .zip(k3.chunks_mut(c3))
+            part.bounds.push(n);
+            part.pair_bounds.clear();
+            part.pair_bounds
+                .extend(part.bounds.iter().map(|&b| first_pairs(b)));
+            // Pairs reaching into a later block, listed under that block in pair order.
+            let block_of = |i: u32| part.bounds[1..].partition_point(|&b| b <= i as usize);
+            let mut reach: Vec<(usize, u32)> = pairs
+                .iter()
                 .enumerate()
-                .map(|(c, ((((a, b), d), e), f))| work(c, a, b, d, e, f))
-                .fold((0.0, usize::MAX), merge),
-            Par::Rayon => p
-                .pos
-                .par_chunks_mut(C)
-                .zip(p.vel.par_chunks_mut(C))
-                .zip(p.omega.par_chunks_mut(C))
-                .zip(k2.par_chunks_mut(c2))
-                .zip(k3.par_chunks_mut(c3))
-                .enumerate()
-                .map(|(c, ((((a, b), d), e), f))| work(c, a, b, d, e, f))
-                .reduce(|| (0.0, usize::MAX), merge),
-        };
-        if D3 {
-            k2.clear();
-        } else {
-            k3.clear();
+                .filter_map(|(k, &[i, j])| {
+                    let bj = block_of(j);
+                    (bj != block_of(i)).then_some((bj, k as u32))
+                })
+                .collect();
+            reach.sort_by_key(|&(b, _)| b);
+            part.incoming.clear();
+            part.incoming.extend(reach.iter().map(|&(_, k)| k));
+            part.in_bounds.clear();
+            part.in_bounds
+                .extend((0..=threads).map(|t| reach.partition_point(|&(b, _)| b < t)));
+            part.threads = threads;
+            part.builds = self.nl.builds;
         }
-        (max_d2 > half_skin2, bad)
+        part.cross_hist.clear();
+        part.cross_hist
+            .extend(part.incoming.iter().map(|&k| self.nl.hist[k as usize]));
     }
 
-    /// Per-pair contact forces into the pair buffer, in parallel over chunks of pairs
-    /// (each pair is independent). In planar mode a force record holds
-    /// `(f_x, f_y, (n × F_t)_z)` and the torque-arm buffer is unused. (Accumulating
-    /// each first particle's sum here instead, to halve the gather's reads, measured
-    /// 27 % slower in planar mode: the per-particle inner loops are too short.)
-    fn pair_forces<const D3: bool>(&mut self, par: Par) {
-        if par == Par::Seq {
-            self.pair_forces_direct::<D3>();
-            return;
-        }
-        let dt = self.dt;
-        let model = self.model;
-        let (k2, k3) = (&self.kin2, &self.kin3);
-        let nl = &mut self.nl;
-        let (pairs, coef) = (&nl.pairs, &nl.coef);
-        let work =
-            |c: usize, hist: &mut [[f64; 3]], force: &mut [[f64; 3]], arm: &mut [[f64; 3]]| {
-                let base = c * PAIR_CHUNK;
-                let len = hist.len();
-                // Zipped slices: only the two particle records are bounds-checked.
-                let pk = &pairs[base..base + len];
-                let ck = &coef[base..base + len];
-                if D3 {
-                    for ((((&[i, j], coef), h), f_out), a_out) in pk
-                        .iter()
-                        .zip(ck)
-                        .zip(hist.iter_mut())
-                        .zip(force.iter_mut())
-                        .zip(arm.iter_mut())
-                    {
-                        let (a, b) = (&k3[i as usize], &k3[j as usize]);
-                        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-                        let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                        let rs = a[9] + b[9];
-                        if r2 >= rs * rs {
-                            *h = [0.0; 3];
-                            *f_out = [0.0; 3];
-                            *a_out = [0.0; 3];
-                            continue;
-                        }
-                        let r = r2.sqrt();
-                        let inv_r = 1.0 / r;
-                        let n = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
-                        let w = [
-                            a[9] * a[6] + b[9] * b[6],
-                            a[9] * a[7] + b[9] * b[7],
-                            a[9] * a[8] + b[9] * b[8],
-                        ];
-                        let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
-                        let (f, t) = contact3(&model, coef, rs - r, n, rel, w, dt, h);
-                        *f_out = f;
-                        *a_out = t;
-                    }
-                } else {
-                    for (((&[i, j], coef), h), f_out) in
-                        pk.iter().zip(ck).zip(hist.iter_mut()).zip(force.iter_mut())
-                    {
-                        let (a, b) = (&k2[i as usize], &k2[j as usize]);
-                        let d = [b[0] - a[0], b[1] - a[1]];
-                        let r2 = d[0] * d[0] + d[1] * d[1];
-                        let rs = a[5] + b[5];
-                        if r2 >= rs * rs {
-                            h[0] = 0.0;
-                            *f_out = [0.0; 3];
-                            continue;
-                        }
-                        let r = r2.sqrt();
-                        let inv_r = 1.0 / r;
-                        let n = [d[0] * inv_r, d[1] * inv_r];
-                        let wz = a[5] * a[4] + b[5] * b[4];
-                        let rel = [a[2] - b[2], a[3] - b[3]];
-                        let (f, t) = contact2(&model, coef, rs - r, n, rel, wz, dt, &mut h[0]);
-                        *f_out = [f[0], f[1], t];
-                    }
-                }
-            };
-        const C: usize = PAIR_CHUNK;
-        match par {
-            Par::Seq => nl
-                .hist
-                .chunks_mut(C)
-                .zip(nl.force.chunks_mut(C))
-                .zip(nl.torque_arm.chunks_mut(C))
-                .enumerate()
-                .for_each(|(c, ((a, b), d))| work(c, a, b, d)),
-            Par::Rayon => nl
-                .hist
-                .par_chunks_mut(C)
-                .zip(nl.force.par_chunks_mut(C))
-                .zip(nl.torque_arm.par_chunks_mut(C))
-                .enumerate()
-                .for_each(|(c, ((a, b), d))| work(c, a, b, d)),
-        }
-    }
-
-    /// (The contact geometry below repeats the parallel loop's in `pair_forces` on
-    /// purpose: sharing it through an inline helper returning `Option` measured 26 %
-    /// slower in 3D, 1.51e7 → 1.12e7 particle-steps/s, `cargo bench --bench dem`.)
-    ///
-    /// The sequential pair loop: Newton's third law applied on the spot,
-    /// `f_i += F`, `f_j −= F`, in pair order. Pairs are sorted by `(i, j)`, so each
-    /// particle receives its terms in increasing pair order, starting from zero: the
-    /// order of [`World::gather`]'s sum over the pair buffer, hence bit-identical
-    /// results without the buffer.
-    fn pair_forces_direct<const D3: bool>(&mut self) {
-        let dt = self.dt;
-        let model = self.model;
+    /// One parallel section: every block runs `phase` on its own particles, on as many
+    /// blocks as the current rayon pool has threads (one for [`Par::Seq`]). Returns the
+    /// largest squared displacement since the last build and the first non-finite
+    /// particle (`usize::MAX` if none) of the drifts it made.
+    fn section<const D3: bool>(&mut self, par: Par, phase: Phase) -> (f64, usize) {
+        let threads = match par {
+            Par::Seq => 1,
+            Par::Rayon => rayon::current_num_threads().max(1),
+        };
+        self.partition(threads);
         let n = self.p.len();
-        // The gather zeroes what it reads, so the sums start clean without a pass of
-        // their own; planar mode keeps the z torque in the unused z of `sum_f`.
-        let (sf, st) = (&mut self.sum_f, &mut self.sum_t);
-        if sf.len() != n {
-            sf.clear();
-            sf.resize(n, [0.0; 3]);
-        }
-        if D3 && st.len() != n {
-            st.clear();
-            st.resize(n, [0.0; 3]);
-        }
-        let nl = &mut self.nl;
-        let (pairs, coef) = (&nl.pairs, &nl.coef);
-        if D3 {
-            let k3 = &self.kin3;
-            for ((&[i, j], coef), h) in pairs.iter().zip(coef).zip(nl.hist.iter_mut()) {
-                let (i, j) = (i as usize, j as usize);
-                let (a, b) = (&k3[i], &k3[j]);
-                let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-                let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                let rs = a[9] + b[9];
-                if r2 >= rs * rs {
-                    *h = [0.0; 3];
-                    continue;
-                }
-                let r = r2.sqrt();
-                let inv_r = 1.0 / r;
-                let nv = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
-                let w = [
-                    a[9] * a[6] + b[9] * b[6],
-                    a[9] * a[7] + b[9] * b[7],
-                    a[9] * a[8] + b[9] * b[8],
-                ];
-                let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
-                let (f, t) = contact3(&model, coef, rs - r, nv, rel, w, dt, h);
-                for q in 0..3 {
-                    sf[i][q] += f[q];
-                    sf[j][q] -= f[q];
-                    st[i][q] += t[q];
-                    st[j][q] += t[q];
-                }
-            }
-        } else {
-            let k2 = &self.kin2;
-            for ((&[i, j], coef), h) in pairs.iter().zip(coef).zip(nl.hist.iter_mut()) {
-                let (i, j) = (i as usize, j as usize);
-                let (a, b) = (&k2[i], &k2[j]);
-                let d = [b[0] - a[0], b[1] - a[1]];
-                let r2 = d[0] * d[0] + d[1] * d[1];
-                let rs = a[5] + b[5];
-                if r2 >= rs * rs {
-                    h[0] = 0.0;
-                    continue;
-                }
-                let r = r2.sqrt();
-                let inv_r = 1.0 / r;
-                let nv = [d[0] * inv_r, d[1] * inv_r];
-                let wz = a[5] * a[4] + b[5] * b[4];
-                let rel = [a[2] - b[2], a[3] - b[3]];
-                let (f, t) = contact2(&model, coef, rs - r, nv, rel, wz, dt, &mut h[0]);
-                sf[i][0] += f[0];
-                sf[i][1] += f[1];
-                sf[i][2] += t;
-                sf[j][0] -= f[0];
-                sf[j][1] -= f[1];
-                sf[j][2] += t;
-            }
-        }
-    }
-
-    /// Sums pair forces per particle in a fixed order, adds wall contacts, stores the
-    /// accelerations and applies the kick `v += a h`, `ω += α h` (the closing half kick
-    /// of velocity Verlet; `h = 0` for Euler).
-    fn gather<const D3: bool>(&mut self, par: Par, h: f64) {
-        let dt = self.dt;
-        let g = self.settings.gravity;
-        let n = self.p.len();
+        let stride = self.walls.len().max(1);
         self.accel.resize(n, [0.0; 3]);
         self.alpha.resize(n, [0.0; 3]);
-        self.accel_stale = false;
-        let (inv_m, inv_i) = (&self.inv_mass, &self.inv_inertia);
-        let model = self.model;
-        let walls = &self.walls;
-        let stride = walls.len().max(1);
-        let (nl, wall_coef, wall_mask) = (&self.nl, &self.wall_coef, &self.wall_mask);
-        // Par::Seq summed the pairs already (see `pair_forces_direct`).
-        let direct = par == Par::Seq;
-        for sums in [&mut self.sum_f, &mut self.sum_t] {
-            if sums.len() != n {
-                sums.clear();
-                sums.resize(n, [0.0; 3]);
-            }
+        // The pair sums start clean: `finish` zeroes what it reads.
+        if self.sum_f.len() != n {
+            self.sum_f.clear();
+            self.sum_f.resize(n, [0.0; 3]);
         }
-        let (k2, k3) = (&self.kin2, &self.kin3);
+        if D3 && self.sum_t.len() != n {
+            self.sum_t.clear();
+            self.sum_t.resize(n, [0.0; 3]);
+        }
+        if D3 {
+            self.kin3_next.resize(n, [0.0; 10]);
+        } else {
+            self.kin2_next.resize(n, [0.0; 6]);
+        }
         let Particles {
-            vel: p_vel,
-            omega: p_omega,
-            f_contact,
+            pos,
+            vel,
+            omega,
+            radius,
             f_ext,
-            torque: p_torque,
+            f_contact,
+            torque,
             ..
         } = &mut self.p;
-        let f_ext = &*f_ext;
-        let work = |c: usize,
-                    f_c: &mut [[f64; 3]],
-                    torque: &mut [[f64; 3]],
-                    wh: &mut [[f64; 3]],
-                    acc: &mut [[f64; 3]],
-                    alp: &mut [[f64; 3]],
-                    cur_v: &mut [[f64; 3]],
-                    cur_w: &mut [[f64; 3]],
-                    (sum_f, sum_t): (&mut [[f64; 3]], &mut [[f64; 3]])| {
-            let base = c * PARTICLE_CHUNK;
-            for l in 0..f_c.len() {
-                let i = base + l;
-                // Pairs in increasing pair order: a fixed order whatever the thread count.
-                let (mut f, mut t) = ([0.0; 3], [0.0; 3]);
-                if direct {
-                    if D3 {
-                        f = sum_f[l];
-                        t = sum_t[l];
-                        sum_t[l] = [0.0; 3];
-                    } else {
-                        f = [sum_f[l][0], sum_f[l][1], 0.0];
-                        t[2] = sum_f[l][2];
-                    }
-                    sum_f[l] = [0.0; 3];
-                }
-                let entries = if direct {
-                    &nl.inc[..0]
-                } else {
-                    &nl.inc[nl.inc_start[i] as usize..nl.inc_start[i + 1] as usize]
-                };
-                for &e in entries {
-                    let k = (e >> 1) as usize;
-                    let s = if e & 1 == 0 { 1.0 } else { -1.0 };
-                    let pf = &nl.force[k];
-                    if D3 {
-                        let pa = &nl.torque_arm[k];
-                        for q in 0..3 {
-                            f[q] += s * pf[q];
-                            t[q] += pa[q];
-                        }
-                    } else {
-                        f[0] += s * pf[0];
-                        f[1] += s * pf[1];
-                        t[2] += pf[2];
-                    }
-                }
-                let mut mask = wall_mask[i];
-                let ri = if D3 { k3[i][9] } else { k2[i][5] };
-                for q in 0..3 {
-                    t[q] *= ri;
-                }
-                while mask != 0 {
-                    let wi = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    let wall = &walls[wi];
-                    let hw = &mut wh[l * stride + wi];
-                    let n = [-wall.normal[0], -wall.normal[1], -wall.normal[2]];
-                    if D3 {
-                        let a = &k3[i];
-                        let dist = wall.distance([a[0], a[1], a[2]]);
-                        if dist >= ri {
-                            *hw = [0.0; 3];
-                            continue;
-                        }
-                        let w = [ri * a[6], ri * a[7], ri * a[8]];
-                        let v = [a[3], a[4], a[5]];
-                        let (wf, wa) = contact3(&model, &wall_coef[i], ri - dist, n, v, w, dt, hw);
-                        for q in 0..3 {
-                            f[q] += wf[q];
-                            t[q] += ri * wa[q];
-                        }
-                    } else {
-                        let a = &k2[i];
-                        let dist = (a[0] - wall.point[0]) * wall.normal[0]
-                            + (a[1] - wall.point[1]) * wall.normal[1];
-                        if dist >= ri {
-                            hw[0] = 0.0;
-                            continue;
-                        }
-                        let (wf, wa) = contact2(
-                            &model,
-                            &wall_coef[i],
-                            ri - dist,
-                            [n[0], n[1]],
-                            [a[2], a[3]],
-                            ri * a[4],
-                            dt,
-                            &mut hw[0],
-                        );
-                        f[0] += wf[0];
-                        f[1] += wf[1];
-                        t[2] += ri * wa;
-                    }
-                }
-                f_c[l] = f;
-                torque[l] = t;
-                let dims = if D3 { 3 } else { 2 };
-                for k in 0..dims {
-                    acc[l][k] = (f[k] + f_ext[i][k]) * inv_m[i] + g[k];
-                    cur_v[l][k] += h * acc[l][k];
-                }
-                let ks = if D3 { 0 } else { 2 };
-                for k in ks..3 {
-                    alp[l][k] = t[k] * inv_i[i];
-                    cur_w[l][k] += h * alp[l][k];
-                }
+        let fr = Frame {
+            pairs: &self.nl.pairs,
+            coef: &self.nl.coef,
+            kin2: &self.kin2,
+            kin3: &self.kin3,
+            model: self.model,
+            dt: self.dt,
+            gravity: self.settings.gravity,
+            walls: &self.walls,
+            wall_coef: &self.wall_coef,
+            wall_mask: &self.wall_mask,
+            inv_mass: &self.inv_mass,
+            inv_inertia: &self.inv_inertia,
+            f_ext,
+            radius,
+            at_build: &self.nl.pos_at_build,
+        };
+        let part = &mut self.part;
+        let whole = Block {
+            base: 0,
+            pair_base: 0,
+            incoming: &part.incoming,
+            cross_hist: &mut part.cross_hist,
+            hist: &mut self.nl.hist,
+            pos,
+            vel,
+            omega,
+            f_contact,
+            torque,
+            accel: &mut self.accel,
+            alpha: &mut self.alpha,
+            sum_f: &mut self.sum_f,
+            sum_t: if D3 { &mut self.sum_t } else { &mut [] },
+            wall_hist: &mut self.wall_hist,
+            next2: if D3 { &mut [] } else { &mut self.kin2_next },
+            next3: if D3 { &mut self.kin3_next } else { &mut [] },
+        };
+        let run = |mut b: Block| match phase {
+            Phase::Kick(k) => kernel::kick::<D3>(&fr, &mut b, k),
+            Phase::Forces {
+                h_close,
+                next,
+                store,
+            } => {
+                kernel::forces::<D3>(&fr, &mut b);
+                kernel::finish::<D3>(&fr, &mut b, h_close, next, store)
             }
         };
-        let wall_chunk = PARTICLE_CHUNK * stride;
-        let wh = &mut self.wall_hist;
-        let (sum_f, sum_t) = (&mut self.sum_f, &mut self.sum_t);
-        let (acc, alp) = (&mut self.accel, &mut self.alpha);
-        const C: usize = PARTICLE_CHUNK;
-        match par {
-            Par::Seq => f_contact
-                .chunks_mut(C)
-                .zip(p_torque.chunks_mut(C))
-                .zip(wh.chunks_mut(wall_chunk))
-                .zip(acc.chunks_mut(C))
-                .zip(alp.chunks_mut(C))
-                .zip(p_vel.chunks_mut(C))
-                .zip(p_omega.chunks_mut(C))
-                .zip(sum_f.chunks_mut(C).zip(sum_t.chunks_mut(C)))
-                .enumerate()
-                .for_each(|(c, (((((((a, b), d), e), f), v), w), s))| {
-                    work(c, a, b, d, e, f, v, w, s)
-                }),
-            Par::Rayon => f_contact
-                .par_chunks_mut(C)
-                .zip(p_torque.par_chunks_mut(C))
-                .zip(wh.par_chunks_mut(wall_chunk))
-                .zip(acc.par_chunks_mut(C))
-                .zip(alp.par_chunks_mut(C))
-                .zip(p_vel.par_chunks_mut(C))
-                .zip(p_omega.par_chunks_mut(C))
-                .zip(sum_f.par_chunks_mut(C).zip(sum_t.par_chunks_mut(C)))
-                .enumerate()
-                .for_each(|(c, (((((((a, b), d), e), f), v), w), s))| {
-                    work(c, a, b, d, e, f, v, w, s)
-                }),
-        }
-    }
-}
-
-/// One contact in 3D, from the side of the first body: unit normal `n` from it towards
-/// the other, overlap `delta`, relative velocity of centres `rel = v_1 − v_2`,
-/// `w = R_1 ω_1 + R_2 ω_2` (so the contact-point slip is `rel + w × n`). Updates the
-/// tangential history `xi` (rotated into the current tangent plane, length kept) and
-/// returns the force on the first body and `n × F_t`.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn contact3(
-    model: &ContactModel,
-    coef: &[f64; 4],
-    delta: f64,
-    n: [f64; 3],
-    rel: [f64; 3],
-    w: [f64; 3],
-    dt: f64,
-    xi: &mut [f64; 3],
-) -> ([f64; 3], [f64; 3]) {
-    let v = [
-        rel[0] + w[1] * n[2] - w[2] * n[1],
-        rel[1] + w[2] * n[0] - w[0] * n[2],
-        rel[2] + w[0] * n[1] - w[1] * n[0],
-    ];
-    let v_n = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
-    let vt = [v[0] - v_n * n[0], v[1] - v_n * n[1], v[2] - v_n * n[2]];
-    let resp = model.respond(coef, delta, v_n);
-    let old2 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
-    if old2 > 0.0 {
-        let xn = xi[0] * n[0] + xi[1] * n[1] + xi[2] * n[2];
-        let mut p = [xi[0] - xn * n[0], xi[1] - xn * n[1], xi[2] - xn * n[2]];
-        let new2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
-        if new2 > 0.0 {
-            let s = (old2 / new2).sqrt();
-            for c in &mut p {
-                *c *= s;
+        let result = if threads == 1 {
+            run(whole)
+        } else {
+            let mut blocks = Vec::with_capacity(threads);
+            let mut rest = whole;
+            for t in 0..threads - 1 {
+                let (head, tail) = rest.split(
+                    part.bounds[t + 1] - part.bounds[t],
+                    part.pair_bounds[t + 1] - part.pair_bounds[t],
+                    part.in_bounds[t + 1] - part.in_bounds[t],
+                    stride,
+                );
+                blocks.push(head);
+                rest = tail;
             }
+            blocks.push(rest);
+            blocks
+                .into_par_iter()
+                .map(run)
+                .reduce(|| (0.0, usize::MAX), |a, b| (a.0.max(b.0), a.1.min(b.1)))
+        };
+        let drifted = match phase {
+            Phase::Kick(_) => true,
+            Phase::Forces { next, .. } => next.is_some(),
+        };
+        if drifted {
+            std::mem::swap(&mut self.kin2, &mut self.kin2_next);
+            std::mem::swap(&mut self.kin3, &mut self.kin3_next);
         }
-        *xi = p;
-    }
-    let mut ft = [0.0; 3];
-    for q in 0..3 {
-        xi[q] += vt[q] * dt;
-        ft[q] = -resp.k_t * xi[q] - resp.c_t * vt[q];
-    }
-    let ft2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
-    let limit = resp.mu * resp.f_n.max(0.0);
-    if ft2 > limit * limit {
-        let s = limit / ft2.sqrt();
-        for q in 0..3 {
-            ft[q] *= s;
-            xi[q] = -(ft[q] + resp.c_t * vt[q]) / resp.k_t;
+        if let Phase::Forces { .. } = phase {
+            self.accel_stale = false;
         }
+        result
     }
-    let f = [
-        -resp.f_n * n[0] + ft[0],
-        -resp.f_n * n[1] + ft[1],
-        -resp.f_n * n[2] + ft[2],
-    ];
-    let arm = [
-        n[1] * ft[2] - n[2] * ft[1],
-        n[2] * ft[0] - n[0] * ft[2],
-        n[0] * ft[1] - n[1] * ft[0],
-    ];
-    (f, arm)
-}
-
-/// The planar contact: as [`contact3`] with `n` and `rel` in the x–y plane and
-/// rotation about z only (`wz = R_1 ω_1z + R_2 ω_2z`). The tangent is `t = (−n_y, n_x)`
-/// and the tangential history is the scalar `s` along it, which follows the contact as
-/// it rotates (the 2D form of the 3D projection). Returns the force on the first body
-/// and the z component of `n × F_t`, which is `F_t` itself.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn contact2(
-    model: &ContactModel,
-    coef: &[f64; 4],
-    delta: f64,
-    n: [f64; 2],
-    rel: [f64; 2],
-    wz: f64,
-    dt: f64,
-    s: &mut f64,
-) -> ([f64; 2], f64) {
-    let v = [rel[0] - wz * n[1], rel[1] + wz * n[0]];
-    let v_n = v[0] * n[0] + v[1] * n[1];
-    let v_t = -v[0] * n[1] + v[1] * n[0];
-    let resp = model.respond(coef, delta, v_n);
-    *s += v_t * dt;
-    let mut ft = -resp.k_t * *s - resp.c_t * v_t;
-    let limit = resp.mu * resp.f_n.max(0.0);
-    if ft.abs() > limit {
-        ft = limit.copysign(ft);
-        *s = -(ft + resp.c_t * v_t) / resp.k_t;
-    }
-    let f = [-resp.f_n * n[0] - ft * n[1], -resp.f_n * n[1] + ft * n[0]];
-    (f, ft)
 }
 
 /// Shortest binary collision time among the particle sizes present (pairs of the

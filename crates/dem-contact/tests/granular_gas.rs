@@ -116,13 +116,15 @@ proptest! {
 }
 
 fn state_hash(w: &World) -> u64 {
-    // FNV-1a over the bits of every position and velocity, in id order.
+    // FNV-1a over the bits of every position, velocity, contact force and torque, in id
+    // order.
     let p = w.particles();
     let mut order: Vec<usize> = (0..p.len()).collect();
     order.sort_by_key(|&i| p.id[i]);
     let mut h = 0xcbf2_9ce4_8422_2325u64;
     for i in order {
-        for x in p.pos[i].iter().chain(&p.vel[i]).chain(&p.omega[i]) {
+        let state = [p.pos[i], p.vel[i], p.omega[i], p.f_contact[i], p.torque[i]];
+        for x in state.iter().flatten() {
             for b in x.to_bits().to_le_bytes() {
                 h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
             }
@@ -176,6 +178,49 @@ fn identical_for_one_and_two_threads() {
         assert_eq!(one, two, "{dim:?}");
         assert_eq!(one, three, "{dim:?}");
         assert_eq!(one, seq, "{dim:?}");
+    }
+}
+
+#[test]
+fn advance_is_repeated_steps_bit_for_bit() {
+    // `advance` fuses each step's closing kick with the next step's drift; the
+    // arithmetic must stay that of separate steps, for either integrator, any thread
+    // count, and across neighbour rebuilds.
+    for dim in [Dimension::Planar, Dimension::Spatial] {
+        for integrator in [Integrator::VelocityVerlet, Integrator::Euler] {
+            let bed = || {
+                let mut w = dense_bed(dim);
+                let s = *w.settings();
+                w = World::try_new(
+                    w.particles().clone(),
+                    w.walls().to_vec(),
+                    s.with_integrator(integrator),
+                )
+                .unwrap();
+                w
+            };
+            let mut stepped = bed();
+            for _ in 0..700 {
+                stepped.step(Par::Seq).unwrap();
+            }
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(2)
+                .build()
+                .unwrap();
+            let mut advanced = bed();
+            pool.install(|| {
+                for n in [1, 2, 97, 300, 300] {
+                    advanced.advance(n, Par::Rayon).unwrap();
+                }
+            });
+            assert!(stepped.neighbour_builds() > 1);
+            assert_eq!(stepped.steps(), advanced.steps());
+            assert_eq!(
+                state_hash(&stepped),
+                state_hash(&advanced),
+                "{dim:?} {integrator:?}"
+            );
+        }
     }
 }
 

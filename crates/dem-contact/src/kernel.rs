@@ -1,0 +1,533 @@
+//! The step kernels, each over one block of particles: contact forces, walls and
+//! accelerations, kick and drift.
+//!
+//! A block owns a contiguous range of particles (in the world's cell order) and the
+//! pairs whose first particle it owns (pairs are sorted by first particle, so these are
+//! contiguous too). A pair whose second particle lies in a later block is computed by
+//! both blocks from the same inputs, each with its own copy of the tangential history,
+//! so both get the same force bit for bit; each adds it to its own particle only. The
+//! later block does its incoming pairs first, which gives every particle its terms in
+//! increasing pair order — the order of one block — so the results do not depend on
+//! how many blocks there are.
+
+// The kernels index several parallel arrays with one index; iterator zips would hide
+// which particle each access belongs to.
+#![allow(clippy::needless_range_loop)]
+
+use crate::Wall;
+use crate::law::ContactModel;
+
+/// `v += a h_v`, `ω += α h_v`, then `x += v h_x`; the packed record gets the predicted
+/// velocity `v + a h_pred` (velocity Verlet: `h_pred = Δt/2`; Euler: 0).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Kick {
+    pub h_v: f64,
+    pub h_x: f64,
+    pub h_pred: f64,
+}
+
+/// What every block reads and no block writes during a parallel section.
+pub(crate) struct Frame<'a> {
+    pub pairs: &'a [[u32; 2]],
+    pub coef: &'a [[f64; 4]],
+    /// Packed contact records of all particles (see `World`): planar
+    /// `[x, y, v_x, v_y, ω_z, R]`, 3D `[x, y, z, v_x, v_y, v_z, ω_x, ω_y, ω_z, R]`.
+    pub kin2: &'a [[f64; 6]],
+    pub kin3: &'a [[f64; 10]],
+    pub model: ContactModel,
+    pub dt: f64,
+    pub gravity: [f64; 3],
+    pub walls: &'a [Wall],
+    pub wall_coef: &'a [[f64; 4]],
+    pub wall_mask: &'a [u64],
+    pub inv_mass: &'a [f64],
+    pub inv_inertia: &'a [f64],
+    pub f_ext: &'a [[f64; 3]],
+    pub radius: &'a [f64],
+    pub at_build: &'a [[f64; 3]],
+}
+
+/// One block's own data: particles `base..base + pos.len()`, its pairs
+/// `pair_base..pair_base + hist.len()`, and `incoming`, the indices of earlier blocks'
+/// pairs whose second particle is here, with their history copies `cross_hist`.
+pub(crate) struct Block<'a> {
+    pub base: usize,
+    pub pair_base: usize,
+    pub incoming: &'a [u32],
+    pub cross_hist: &'a mut [[f64; 3]],
+    pub hist: &'a mut [[f64; 3]],
+    pub pos: &'a mut [[f64; 3]],
+    pub vel: &'a mut [[f64; 3]],
+    pub omega: &'a mut [[f64; 3]],
+    pub f_contact: &'a mut [[f64; 3]],
+    pub torque: &'a mut [[f64; 3]],
+    pub accel: &'a mut [[f64; 3]],
+    pub alpha: &'a mut [[f64; 3]],
+    /// Pair sums, zeroed by `finish` as it reads them. Planar mode keeps the z torque
+    /// in `sum_f[_][2]` and leaves `sum_t` empty.
+    pub sum_f: &'a mut [[f64; 3]],
+    pub sum_t: &'a mut [[f64; 3]],
+    /// `len * stride` entries: particle `l`'s history on wall `w` at `l * stride + w`.
+    pub wall_hist: &'a mut [[f64; 3]],
+    /// The packed records this section writes (the next step's).
+    pub next2: &'a mut [[f64; 6]],
+    pub next3: &'a mut [[f64; 10]],
+}
+
+/// Splits at `n`, or not at all for an array the mode leaves empty.
+fn cut<T>(s: &mut [T], n: usize) -> (&mut [T], &mut [T]) {
+    let n = if s.is_empty() { 0 } else { n };
+    s.split_at_mut(n)
+}
+
+impl<'a> Block<'a> {
+    /// The first `n` particles with their `n_pairs` pairs and `n_in` incoming pairs,
+    /// and the rest.
+    pub fn split(self, n: usize, n_pairs: usize, n_in: usize, stride: usize) -> (Self, Self) {
+        let (incoming, in_rest) = self.incoming.split_at(n_in);
+        let (cross_hist, ch_rest) = self.cross_hist.split_at_mut(n_in);
+        let (hist, h_rest) = self.hist.split_at_mut(n_pairs);
+        let (pos, pos_rest) = self.pos.split_at_mut(n);
+        let (vel, vel_rest) = self.vel.split_at_mut(n);
+        let (omega, omega_rest) = self.omega.split_at_mut(n);
+        let (f_contact, fc_rest) = self.f_contact.split_at_mut(n);
+        let (torque, t_rest) = self.torque.split_at_mut(n);
+        let (accel, a_rest) = self.accel.split_at_mut(n);
+        let (alpha, al_rest) = self.alpha.split_at_mut(n);
+        let (sum_f, sf_rest) = self.sum_f.split_at_mut(n);
+        let (sum_t, st_rest) = cut(self.sum_t, n);
+        let (wall_hist, wh_rest) = self.wall_hist.split_at_mut(n * stride);
+        let (next2, n2_rest) = cut(self.next2, n);
+        let (next3, n3_rest) = cut(self.next3, n);
+        let head = Block {
+            base: self.base,
+            pair_base: self.pair_base,
+            incoming,
+            cross_hist,
+            hist,
+            pos,
+            vel,
+            omega,
+            f_contact,
+            torque,
+            accel,
+            alpha,
+            sum_f,
+            sum_t,
+            wall_hist,
+            next2,
+            next3,
+        };
+        let rest = Block {
+            base: self.base + n,
+            pair_base: self.pair_base + n_pairs,
+            incoming: in_rest,
+            cross_hist: ch_rest,
+            hist: h_rest,
+            pos: pos_rest,
+            vel: vel_rest,
+            omega: omega_rest,
+            f_contact: fc_rest,
+            torque: t_rest,
+            accel: a_rest,
+            alpha: al_rest,
+            sum_f: sf_rest,
+            sum_t: st_rest,
+            wall_hist: wh_rest,
+            next2: n2_rest,
+            next3: n3_rest,
+        };
+        (head, rest)
+    }
+}
+
+/// The 3D contact of pair `(i, j)`: the force on `i` and `n × F_t`, or `None` (history
+/// cleared) if the spheres do not touch.
+#[inline(always)]
+fn pair3(
+    fr: &Frame,
+    i: usize,
+    j: usize,
+    coef: &[f64; 4],
+    h: &mut [f64; 3],
+) -> Option<([f64; 3], [f64; 3])> {
+    let (a, b) = (&fr.kin3[i], &fr.kin3[j]);
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let rs = a[9] + b[9];
+    if r2 >= rs * rs {
+        *h = [0.0; 3];
+        return None;
+    }
+    let r = r2.sqrt();
+    let inv_r = 1.0 / r;
+    let n = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
+    let w = [
+        a[9] * a[6] + b[9] * b[6],
+        a[9] * a[7] + b[9] * b[7],
+        a[9] * a[8] + b[9] * b[8],
+    ];
+    let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
+    Some(contact3(&fr.model, coef, rs - r, n, rel, w, fr.dt, h))
+}
+
+/// The planar contact of pair `(i, j)`: `[f_x, f_y, F_t]` on `i` (`F_t` is the z
+/// component of `n × F_t`), or `None` (history cleared) if they do not touch.
+#[inline(always)]
+fn pair2(fr: &Frame, i: usize, j: usize, coef: &[f64; 4], h: &mut f64) -> Option<[f64; 3]> {
+    let (a, b) = (&fr.kin2[i], &fr.kin2[j]);
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let r2 = d[0] * d[0] + d[1] * d[1];
+    let rs = a[5] + b[5];
+    if r2 >= rs * rs {
+        *h = 0.0;
+        return None;
+    }
+    let r = r2.sqrt();
+    let inv_r = 1.0 / r;
+    let n = [d[0] * inv_r, d[1] * inv_r];
+    let wz = a[5] * a[4] + b[5] * b[4];
+    let rel = [a[2] - b[2], a[3] - b[3]];
+    let (f, t) = contact2(&fr.model, coef, rs - r, n, rel, wz, fr.dt, h);
+    Some([f[0], f[1], t])
+}
+
+/// Pair forces summed per particle of the block, Newton's third law applied on the
+/// spot within the block: first the incoming pairs (their first particles precede the
+/// block), then the block's own pairs in order.
+pub(crate) fn forces<const D3: bool>(fr: &Frame, b: &mut Block) {
+    let base = b.base;
+    let end = base + b.pos.len();
+    let own = b.pair_base..b.pair_base + b.hist.len();
+    let (pairs, coef) = (&fr.pairs[own.clone()], &fr.coef[own]);
+    let (sf, st) = (&mut *b.sum_f, &mut *b.sum_t);
+    if D3 {
+        for (&k, h) in b.incoming.iter().zip(b.cross_hist.iter_mut()) {
+            let [i, j] = fr.pairs[k as usize];
+            if let Some((f, t)) = pair3(fr, i as usize, j as usize, &fr.coef[k as usize], h) {
+                let lj = j as usize - base;
+                for q in 0..3 {
+                    sf[lj][q] -= f[q];
+                    st[lj][q] += t[q];
+                }
+            }
+        }
+        for ((&[i, j], c), h) in pairs.iter().zip(coef).zip(b.hist.iter_mut()) {
+            let (i, j) = (i as usize, j as usize);
+            if let Some((f, t)) = pair3(fr, i, j, c, h) {
+                let li = i - base;
+                for q in 0..3 {
+                    sf[li][q] += f[q];
+                    st[li][q] += t[q];
+                }
+                if j < end {
+                    let lj = j - base;
+                    for q in 0..3 {
+                        sf[lj][q] -= f[q];
+                        st[lj][q] += t[q];
+                    }
+                }
+            }
+        }
+    } else {
+        for (&k, h) in b.incoming.iter().zip(b.cross_hist.iter_mut()) {
+            let [i, j] = fr.pairs[k as usize];
+            let c = &fr.coef[k as usize];
+            if let Some(f) = pair2(fr, i as usize, j as usize, c, &mut h[0]) {
+                let lj = j as usize - base;
+                sf[lj][0] -= f[0];
+                sf[lj][1] -= f[1];
+                sf[lj][2] += f[2];
+            }
+        }
+        for ((&[i, j], c), h) in pairs.iter().zip(coef).zip(b.hist.iter_mut()) {
+            let (i, j) = (i as usize, j as usize);
+            if let Some(f) = pair2(fr, i, j, c, &mut h[0]) {
+                let li = i - base;
+                sf[li][0] += f[0];
+                sf[li][1] += f[1];
+                sf[li][2] += f[2];
+                if j < end {
+                    let lj = j - base;
+                    sf[lj][0] -= f[0];
+                    sf[lj][1] -= f[1];
+                    sf[lj][2] += f[2];
+                }
+            }
+        }
+    }
+}
+
+/// Completes each particle of the block after [`forces`]: wall contacts, the contact
+/// force and torque (stored in `f_contact` and `torque` only if `store`: within
+/// [`World::advance`](crate::World::advance) nobody reads them before its last step),
+/// the accelerations (gravity and `f_ext` included) and the kick `v += a h_close`,
+/// `ω += α h_close` (velocity Verlet's closing half kick; 0 for Euler); then, if `next`
+/// is given, the next kick and drift. Returns the largest squared displacement since the
+/// last neighbour build (0 without `next`) and the first particle whose state is not
+/// finite (`usize::MAX` if none).
+pub(crate) fn finish<const D3: bool>(
+    fr: &Frame,
+    b: &mut Block,
+    h_close: f64,
+    next: Option<Kick>,
+    store: bool,
+) -> (f64, usize) {
+    // Monomorphised on the kick: a run-time test in the loop measured slower.
+    match next {
+        Some(k) => finish_k::<D3, true>(fr, b, h_close, k, store),
+        None => finish_k::<D3, false>(fr, b, h_close, k_none(), store),
+    }
+}
+
+fn k_none() -> Kick {
+    Kick {
+        h_v: 0.0,
+        h_x: 0.0,
+        h_pred: 0.0,
+    }
+}
+
+fn finish_k<const D3: bool, const KICK: bool>(
+    fr: &Frame,
+    b: &mut Block,
+    h_close: f64,
+    next: Kick,
+    store: bool,
+) -> (f64, usize) {
+    let stride = fr.walls.len().max(1);
+    let (mut max_d2, mut bad) = (0.0f64, usize::MAX);
+    for l in 0..b.pos.len() {
+        let i = b.base + l;
+        let (mut f, mut t) = if D3 {
+            let ft = (b.sum_f[l], b.sum_t[l]);
+            b.sum_t[l] = [0.0; 3];
+            ft
+        } else {
+            let s = b.sum_f[l];
+            ([s[0], s[1], 0.0], [0.0, 0.0, s[2]])
+        };
+        b.sum_f[l] = [0.0; 3];
+        let ri = fr.radius[i];
+        for q in 0..3 {
+            t[q] *= ri;
+        }
+        let mut mask = fr.wall_mask[i];
+        while mask != 0 {
+            let wi = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let wall = &fr.walls[wi];
+            let hw = &mut b.wall_hist[l * stride + wi];
+            let n = [-wall.normal[0], -wall.normal[1], -wall.normal[2]];
+            if D3 {
+                let a = &fr.kin3[i];
+                let dist = wall.distance([a[0], a[1], a[2]]);
+                if dist >= ri {
+                    *hw = [0.0; 3];
+                    continue;
+                }
+                let w = [ri * a[6], ri * a[7], ri * a[8]];
+                let v = [a[3], a[4], a[5]];
+                let (wf, wa) = contact3(&fr.model, &fr.wall_coef[i], ri - dist, n, v, w, fr.dt, hw);
+                for q in 0..3 {
+                    f[q] += wf[q];
+                    t[q] += ri * wa[q];
+                }
+            } else {
+                let a = &fr.kin2[i];
+                let dist = (a[0] - wall.point[0]) * wall.normal[0]
+                    + (a[1] - wall.point[1]) * wall.normal[1];
+                if dist >= ri {
+                    hw[0] = 0.0;
+                    continue;
+                }
+                let (wf, wa) = contact2(
+                    &fr.model,
+                    &fr.wall_coef[i],
+                    ri - dist,
+                    [n[0], n[1]],
+                    [a[2], a[3]],
+                    ri * a[4],
+                    fr.dt,
+                    &mut hw[0],
+                );
+                f[0] += wf[0];
+                f[1] += wf[1];
+                t[2] += ri * wa;
+            }
+        }
+        if store {
+            b.f_contact[l] = f;
+            b.torque[l] = t;
+        }
+        let dims = if D3 { 3 } else { 2 };
+        for k in 0..dims {
+            b.accel[l][k] = (f[k] + fr.f_ext[i][k]) * fr.inv_mass[i] + fr.gravity[k];
+            b.vel[l][k] += h_close * b.accel[l][k];
+        }
+        let ks = if D3 { 0 } else { 2 };
+        for k in ks..3 {
+            b.alpha[l][k] = t[k] * fr.inv_inertia[i];
+            b.omega[l][k] += h_close * b.alpha[l][k];
+        }
+        if KICK {
+            let (d2, ok) = kick_one::<D3>(fr, b, l, next);
+            if !ok && bad == usize::MAX {
+                bad = i;
+            }
+            max_d2 = max_d2.max(d2);
+        }
+    }
+    (max_d2, bad)
+}
+
+/// [`Kick`] for every particle of the block; returns as [`finish`] does.
+pub(crate) fn kick<const D3: bool>(fr: &Frame, b: &mut Block, k: Kick) -> (f64, usize) {
+    let (mut max_d2, mut bad) = (0.0f64, usize::MAX);
+    for l in 0..b.pos.len() {
+        let (d2, ok) = kick_one::<D3>(fr, b, l, k);
+        if !ok && bad == usize::MAX {
+            bad = b.base + l;
+        }
+        max_d2 = max_d2.max(d2);
+    }
+    (max_d2, bad)
+}
+
+/// One particle's kick and drift and its next packed record; returns its squared
+/// displacement since the last build and whether its state is finite.
+#[inline(always)]
+fn kick_one<const D3: bool>(fr: &Frame, b: &mut Block, l: usize, k: Kick) -> (f64, bool) {
+    let i = b.base + l;
+    let dims = if D3 { 3 } else { 2 };
+    let mut d2 = 0.0;
+    let mut vp = [0.0; 3];
+    // The new state is kept in registers: reading back the stores with wider loads
+    // stalls store forwarding (measured: 40 % of this pass).
+    let mut x = b.pos[l];
+    for q in 0..dims {
+        let a = b.accel[l][q];
+        let v = b.vel[l][q] + k.h_v * a;
+        b.vel[l][q] = v;
+        vp[q] = v + k.h_pred * a;
+        x[q] += k.h_x * v;
+        let d = x[q] - fr.at_build[i][q];
+        d2 += d * d;
+    }
+    b.pos[l] = x;
+    let mut wp = [0.0; 3];
+    let ks = if D3 { 0 } else { 2 };
+    for q in ks..3 {
+        let al = b.alpha[l][q];
+        let w = b.omega[l][q] + k.h_v * al;
+        b.omega[l][q] = w;
+        wp[q] = w + k.h_pred * al;
+    }
+    let r = fr.radius[i];
+    if D3 {
+        b.next3[l] = [
+            x[0], x[1], x[2], vp[0], vp[1], vp[2], wp[0], wp[1], wp[2], r,
+        ];
+    } else {
+        b.next2[l] = [x[0], x[1], vp[0], vp[1], wp[2], r];
+    }
+    // A non-finite position makes d2 NaN.
+    (d2, d2.is_finite() && vp.iter().all(|v| v.is_finite()))
+}
+
+/// One contact in 3D, from the side of the first body: unit normal `n` from it towards
+/// the other, overlap `delta`, relative velocity of centres `rel = v_1 − v_2`,
+/// `w = R_1 ω_1 + R_2 ω_2` (so the contact-point slip is `rel + w × n`). Updates the
+/// tangential history `xi` (rotated into the current tangent plane, length kept) and
+/// returns the force on the first body and `n × F_t`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn contact3(
+    model: &ContactModel,
+    coef: &[f64; 4],
+    delta: f64,
+    n: [f64; 3],
+    rel: [f64; 3],
+    w: [f64; 3],
+    dt: f64,
+    xi: &mut [f64; 3],
+) -> ([f64; 3], [f64; 3]) {
+    let v = [
+        rel[0] + w[1] * n[2] - w[2] * n[1],
+        rel[1] + w[2] * n[0] - w[0] * n[2],
+        rel[2] + w[0] * n[1] - w[1] * n[0],
+    ];
+    let v_n = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
+    let vt = [v[0] - v_n * n[0], v[1] - v_n * n[1], v[2] - v_n * n[2]];
+    let resp = model.respond(coef, delta, v_n);
+    let old2 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
+    if old2 > 0.0 {
+        let xn = xi[0] * n[0] + xi[1] * n[1] + xi[2] * n[2];
+        let mut p = [xi[0] - xn * n[0], xi[1] - xn * n[1], xi[2] - xn * n[2]];
+        let new2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+        if new2 > 0.0 {
+            let s = (old2 / new2).sqrt();
+            for c in &mut p {
+                *c *= s;
+            }
+        }
+        *xi = p;
+    }
+    let mut ft = [0.0; 3];
+    for q in 0..3 {
+        xi[q] += vt[q] * dt;
+        ft[q] = -resp.k_t * xi[q] - resp.c_t * vt[q];
+    }
+    let ft2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
+    let limit = resp.mu * resp.f_n.max(0.0);
+    if ft2 > limit * limit {
+        let s = limit / ft2.sqrt();
+        for q in 0..3 {
+            ft[q] *= s;
+            xi[q] = -(ft[q] + resp.c_t * vt[q]) / resp.k_t;
+        }
+    }
+    let f = [
+        -resp.f_n * n[0] + ft[0],
+        -resp.f_n * n[1] + ft[1],
+        -resp.f_n * n[2] + ft[2],
+    ];
+    let arm = [
+        n[1] * ft[2] - n[2] * ft[1],
+        n[2] * ft[0] - n[0] * ft[2],
+        n[0] * ft[1] - n[1] * ft[0],
+    ];
+    (f, arm)
+}
+
+/// The planar contact: as [`contact3`] with `n` and `rel` in the x–y plane and
+/// rotation about z only (`wz = R_1 ω_1z + R_2 ω_2z`). The tangent is `t = (−n_y, n_x)`
+/// and the tangential history is the scalar `s` along it, which follows the contact as
+/// it rotates (the 2D form of the 3D projection). Returns the force on the first body
+/// and the z component of `n × F_t`, which is `F_t` itself.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn contact2(
+    model: &ContactModel,
+    coef: &[f64; 4],
+    delta: f64,
+    n: [f64; 2],
+    rel: [f64; 2],
+    wz: f64,
+    dt: f64,
+    s: &mut f64,
+) -> ([f64; 2], f64) {
+    let v = [rel[0] - wz * n[1], rel[1] + wz * n[0]];
+    let v_n = v[0] * n[0] + v[1] * n[1];
+    let v_t = -v[0] * n[1] + v[1] * n[0];
+    let resp = model.respond(coef, delta, v_n);
+    *s += v_t * dt;
+    let mut ft = -resp.k_t * *s - resp.c_t * v_t;
+    let limit = resp.mu * resp.f_n.max(0.0);
+    if ft.abs() > limit {
+        ft = limit.copysign(ft);
+        *s = -(ft + resp.c_t * v_t) / resp.k_t;
+    }
+    let f = [-resp.f_n * n[0] - ft * n[1], -resp.f_n * n[1] + ft * n[0]];
+    (f, ft)
+}
