@@ -166,6 +166,20 @@ fn run_writes_every_output_and_report_reads_it() {
         assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 1000);
         assert!(md.contains(&format!("report/{png}.png")));
     }
+    // A checkpoint of another format version is refused by name, not misread.
+    let ck = out.join("checkpoint.bin");
+    let mut bytes = std::fs::read(&ck).unwrap();
+    let magic = b"fluidbed-checkpoint";
+    assert_eq!(&bytes[1..1 + magic.len()], magic);
+    bytes[1 + magic.len()] = 1;
+    std::fs::write(&ck, bytes).unwrap();
+    let o = fluidbed(&["run", "--resume", out.to_str().unwrap(), "--t-end", "0.06"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("v1, this build reads fluidbed-checkpoint v2"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

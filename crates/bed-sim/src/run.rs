@@ -13,7 +13,8 @@ use std::time::Instant;
 /// Name of the checkpoint file in a run's folder.
 pub const CHECKPOINT: &str = "checkpoint.bin";
 const MAGIC: &str = "fluidbed-checkpoint";
-const VERSION: u32 = 1;
+/// 2: the DEM state lost its per-pair force buffer and incidence list.
+const VERSION: u32 = 2;
 
 /// Where a run stands besides the simulation state: what its outputs hold.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -28,6 +29,14 @@ struct Progress {
     gas_snapshots: Vec<(f64, String)>,
     /// Height at t = 0 of each particle, by id.
     initial_height: Vec<f64>,
+}
+
+/// The leading fields of every version of [`Checkpoint`], read first so that another
+/// version is named as such rather than reported unreadable.
+#[derive(serde::Deserialize)]
+struct Header {
+    magic: String,
+    version: u32,
 }
 
 #[derive(Debug, serde::Serialize, serde::Deserialize)]
@@ -120,14 +129,15 @@ pub fn resume_run(
         path: path.display().to_string(),
         source: std::io::Error::new(std::io::ErrorKind::InvalidData, what),
     };
-    let ck: Checkpoint =
-        postcard::from_bytes(&bytes).map_err(|e| bad(format!("not a readable checkpoint: {e}")))?;
-    if ck.magic != MAGIC || ck.version != VERSION {
+    let unreadable = |e: postcard::Error| bad(format!("not a readable checkpoint: {e}"));
+    let (head, _) = postcard::take_from_bytes::<Header>(&bytes).map_err(unreadable)?;
+    if head.magic != MAGIC || head.version != VERSION {
         return Err(bad(format!(
             "checkpoint format {} v{}, this build reads {MAGIC} v{VERSION}",
-            ck.magic, ck.version
+            head.magic, head.version
         )));
     }
+    let ck: Checkpoint = postcard::from_bytes(&bytes).map_err(unreadable)?;
     let mut scene = Scene::from_toml(&ck.scene)?;
     if let Some(t) = t_end {
         scene.time.t_end = t;

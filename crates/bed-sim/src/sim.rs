@@ -276,11 +276,9 @@ impl Simulation {
                 cause: "a gas velocity or porosity out of range: check the time steps and eps_min",
             });
         }
-        for _ in 0..self.substeps {
-            self.world
-                .step(self.par)
-                .map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
-        }
+        self.world
+            .advance(self.substeps as u64, self.par)
+            .map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
         self.t += dt;
         self.steps += 1;
         Ok(Diagnostics {
