@@ -16,6 +16,68 @@
 
 use crate::Wall;
 use crate::law::ContactModel;
+use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
+
+/// Packed per-particle contact records (see `World`), shared by the blocks of a
+/// section: each block writes its own particles' records of the next section while all
+/// read this section's, in another buffer, so reads and writes of one buffer never
+/// overlap (the section protocol of `World::region` orders them). Relaxed atomics only
+/// make that sharing expressible without `unsafe`; on x86-64 each is a plain move.
+#[derive(Debug, Default)]
+pub(crate) struct Records<const R: usize>(Vec<[AtomicU64; R]>);
+
+impl<const R: usize> Records<R> {
+    pub fn as_slice(&self) -> &[[AtomicU64; R]] {
+        &self.0
+    }
+
+    pub fn as_mut_slice(&mut self) -> &mut [[AtomicU64; R]] {
+        &mut self.0
+    }
+
+    fn get(&self, i: usize) -> [f64; R] {
+        shared_get(&self.0[i])
+    }
+
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    pub fn resize(&mut self, n: usize) {
+        self.0
+            .resize_with(n, || std::array::from_fn(|_| AtomicU64::new(0)));
+    }
+
+    pub fn to_vec(&self) -> Vec<[f64; R]> {
+        (0..self.len()).map(|i| self.get(i)).collect()
+    }
+
+    /// New record `k` is old record `order[k]`.
+    pub fn permute(&mut self, order: &[u32]) {
+        let old = std::mem::take(self);
+        self.0.extend(
+            order
+                .iter()
+                .map(|&o| old.get(o as usize).map(|x| AtomicU64::new(x.to_bits()))),
+        );
+    }
+}
+
+impl<const R: usize> From<Vec<[f64; R]>> for Records<R> {
+    fn from(v: Vec<[f64; R]>) -> Self {
+        Records(
+            v.into_iter()
+                .map(|r| r.map(|x| AtomicU64::new(x.to_bits())))
+                .collect(),
+        )
+    }
+}
+
+impl<const R: usize> Clone for Records<R> {
+    fn clone(&self) -> Self {
+        self.to_vec().into()
+    }
+}
 
 /// `v += a h_v`, `ω += α h_v`, then `x += v h_x`; the packed record gets the predicted
 /// velocity `v + a h_pred` (velocity Verlet: `h_pred = Δt/2`; Euler: 0).
@@ -26,14 +88,101 @@ pub(crate) struct Kick {
     pub h_pred: f64,
 }
 
-/// What every block reads and no block writes during a parallel section.
+/// Access to the packed records of a section: this section's (`get`) and the next
+/// one's (`set`).
+pub(crate) trait Kin {
+    fn get2(&mut self, i: usize) -> [f64; 6];
+    fn get3(&mut self, i: usize) -> [f64; 10];
+    fn set2(&mut self, i: usize, v: [f64; 6]);
+    fn set3(&mut self, i: usize, v: [f64; 10]);
+}
+
+/// The calling thread alone: exclusive access, so plain loads and stores that the
+/// compiler may combine (relaxed atomics measured 4 % slower on one thread).
+pub(crate) struct Own<'a> {
+    pub cur2: &'a mut [[AtomicU64; 6]],
+    pub cur3: &'a mut [[AtomicU64; 10]],
+    pub next2: &'a mut [[AtomicU64; 6]],
+    pub next3: &'a mut [[AtomicU64; 10]],
+}
+
+/// Shared by the threads of a region: relaxed atomic loads and stores.
+#[derive(Clone, Copy)]
+pub(crate) struct Shared<'a> {
+    pub cur2: &'a [[AtomicU64; 6]],
+    pub cur3: &'a [[AtomicU64; 10]],
+    pub next2: &'a [[AtomicU64; 6]],
+    pub next3: &'a [[AtomicU64; 10]],
+}
+
+#[inline(always)]
+fn own_get<const R: usize>(r: &mut [AtomicU64; R]) -> [f64; R] {
+    std::array::from_fn(|k| f64::from_bits(*r[k].get_mut()))
+}
+
+#[inline(always)]
+fn own_set<const R: usize>(r: &mut [AtomicU64; R], v: [f64; R]) {
+    for k in 0..R {
+        *r[k].get_mut() = v[k].to_bits();
+    }
+}
+
+#[inline(always)]
+fn shared_get<const R: usize>(r: &[AtomicU64; R]) -> [f64; R] {
+    std::array::from_fn(|k| f64::from_bits(r[k].load(Relaxed)))
+}
+
+#[inline(always)]
+fn shared_set<const R: usize>(r: &[AtomicU64; R], v: [f64; R]) {
+    for k in 0..R {
+        r[k].store(v[k].to_bits(), Relaxed);
+    }
+}
+
+impl Kin for Own<'_> {
+    #[inline(always)]
+    fn get2(&mut self, i: usize) -> [f64; 6] {
+        own_get(&mut self.cur2[i])
+    }
+    #[inline(always)]
+    fn get3(&mut self, i: usize) -> [f64; 10] {
+        own_get(&mut self.cur3[i])
+    }
+    #[inline(always)]
+    fn set2(&mut self, i: usize, v: [f64; 6]) {
+        own_set(&mut self.next2[i], v)
+    }
+    #[inline(always)]
+    fn set3(&mut self, i: usize, v: [f64; 10]) {
+        own_set(&mut self.next3[i], v)
+    }
+}
+
+impl Kin for Shared<'_> {
+    #[inline(always)]
+    fn get2(&mut self, i: usize) -> [f64; 6] {
+        shared_get(&self.cur2[i])
+    }
+    #[inline(always)]
+    fn get3(&mut self, i: usize) -> [f64; 10] {
+        shared_get(&self.cur3[i])
+    }
+    #[inline(always)]
+    fn set2(&mut self, i: usize, v: [f64; 6]) {
+        shared_set(&self.next2[i], v)
+    }
+    #[inline(always)]
+    fn set3(&mut self, i: usize, v: [f64; 10]) {
+        shared_set(&self.next3[i], v)
+    }
+}
+
+/// What every block reads and no block writes during a parallel section (besides the
+/// packed records, see [`Kin`]).
+#[derive(Clone, Copy)]
 pub(crate) struct Frame<'a> {
     pub pairs: &'a [[u32; 2]],
     pub coef: &'a [[f64; 4]],
-    /// Packed contact records of all particles (see `World`): planar
-    /// `[x, y, v_x, v_y, ω_z, R]`, 3D `[x, y, z, v_x, v_y, v_z, ω_x, ω_y, ω_z, R]`.
-    pub kin2: &'a [[f64; 6]],
-    pub kin3: &'a [[f64; 10]],
     pub model: ContactModel,
     pub dt: f64,
     pub gravity: [f64; 3],
@@ -69,9 +218,6 @@ pub(crate) struct Block<'a> {
     pub sum_t: &'a mut [[f64; 3]],
     /// `len * stride` entries: particle `l`'s history on wall `w` at `l * stride + w`.
     pub wall_hist: &'a mut [[f64; 3]],
-    /// The packed records this section writes (the next step's).
-    pub next2: &'a mut [[f64; 6]],
-    pub next3: &'a mut [[f64; 10]],
 }
 
 /// Splits at `n`, or not at all for an array the mode leaves empty.
@@ -97,8 +243,6 @@ impl<'a> Block<'a> {
         let (sum_f, sf_rest) = self.sum_f.split_at_mut(n);
         let (sum_t, st_rest) = cut(self.sum_t, n);
         let (wall_hist, wh_rest) = self.wall_hist.split_at_mut(n * stride);
-        let (next2, n2_rest) = cut(self.next2, n);
-        let (next3, n3_rest) = cut(self.next3, n);
         let head = Block {
             base: self.base,
             pair_base: self.pair_base,
@@ -115,8 +259,6 @@ impl<'a> Block<'a> {
             sum_f,
             sum_t,
             wall_hist,
-            next2,
-            next3,
         };
         let rest = Block {
             base: self.base + n,
@@ -134,8 +276,6 @@ impl<'a> Block<'a> {
             sum_f: sf_rest,
             sum_t: st_rest,
             wall_hist: wh_rest,
-            next2: n2_rest,
-            next3: n3_rest,
         };
         (head, rest)
     }
@@ -146,12 +286,13 @@ impl<'a> Block<'a> {
 #[inline(always)]
 fn pair3(
     fr: &Frame,
+    kin: &mut impl Kin,
     i: usize,
     j: usize,
     coef: &[f64; 4],
     h: &mut [f64; 3],
 ) -> Option<([f64; 3], [f64; 3])> {
-    let (a, b) = (&fr.kin3[i], &fr.kin3[j]);
+    let (a, b) = (kin.get3(i), kin.get3(j));
     let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     let rs = a[9] + b[9];
@@ -174,8 +315,15 @@ fn pair3(
 /// The planar contact of pair `(i, j)`: `[f_x, f_y, F_t]` on `i` (`F_t` is the z
 /// component of `n × F_t`), or `None` (history cleared) if they do not touch.
 #[inline(always)]
-fn pair2(fr: &Frame, i: usize, j: usize, coef: &[f64; 4], h: &mut f64) -> Option<[f64; 3]> {
-    let (a, b) = (&fr.kin2[i], &fr.kin2[j]);
+fn pair2(
+    fr: &Frame,
+    kin: &mut impl Kin,
+    i: usize,
+    j: usize,
+    coef: &[f64; 4],
+    h: &mut f64,
+) -> Option<[f64; 3]> {
+    let (a, b) = (kin.get2(i), kin.get2(j));
     let d = [b[0] - a[0], b[1] - a[1]];
     let r2 = d[0] * d[0] + d[1] * d[1];
     let rs = a[5] + b[5];
@@ -195,7 +343,7 @@ fn pair2(fr: &Frame, i: usize, j: usize, coef: &[f64; 4], h: &mut f64) -> Option
 /// Pair forces summed per particle of the block, Newton's third law applied on the
 /// spot within the block: first the incoming pairs (their first particles precede the
 /// block), then the block's own pairs in order.
-pub(crate) fn forces<const D3: bool>(fr: &Frame, b: &mut Block) {
+pub(crate) fn forces<const D3: bool>(fr: &Frame, b: &mut Block, kin: &mut impl Kin) {
     let base = b.base;
     let end = base + b.pos.len();
     let own = b.pair_base..b.pair_base + b.hist.len();
@@ -204,7 +352,7 @@ pub(crate) fn forces<const D3: bool>(fr: &Frame, b: &mut Block) {
     if D3 {
         for (&k, h) in b.incoming.iter().zip(b.cross_hist.iter_mut()) {
             let [i, j] = fr.pairs[k as usize];
-            if let Some((f, t)) = pair3(fr, i as usize, j as usize, &fr.coef[k as usize], h) {
+            if let Some((f, t)) = pair3(fr, kin, i as usize, j as usize, &fr.coef[k as usize], h) {
                 let lj = j as usize - base;
                 for q in 0..3 {
                     sf[lj][q] -= f[q];
@@ -214,7 +362,7 @@ pub(crate) fn forces<const D3: bool>(fr: &Frame, b: &mut Block) {
         }
         for ((&[i, j], c), h) in pairs.iter().zip(coef).zip(b.hist.iter_mut()) {
             let (i, j) = (i as usize, j as usize);
-            if let Some((f, t)) = pair3(fr, i, j, c, h) {
+            if let Some((f, t)) = pair3(fr, kin, i, j, c, h) {
                 let li = i - base;
                 for q in 0..3 {
                     sf[li][q] += f[q];
@@ -233,7 +381,7 @@ pub(crate) fn forces<const D3: bool>(fr: &Frame, b: &mut Block) {
         for (&k, h) in b.incoming.iter().zip(b.cross_hist.iter_mut()) {
             let [i, j] = fr.pairs[k as usize];
             let c = &fr.coef[k as usize];
-            if let Some(f) = pair2(fr, i as usize, j as usize, c, &mut h[0]) {
+            if let Some(f) = pair2(fr, kin, i as usize, j as usize, c, &mut h[0]) {
                 let lj = j as usize - base;
                 sf[lj][0] -= f[0];
                 sf[lj][1] -= f[1];
@@ -242,7 +390,7 @@ pub(crate) fn forces<const D3: bool>(fr: &Frame, b: &mut Block) {
         }
         for ((&[i, j], c), h) in pairs.iter().zip(coef).zip(b.hist.iter_mut()) {
             let (i, j) = (i as usize, j as usize);
-            if let Some(f) = pair2(fr, i, j, c, &mut h[0]) {
+            if let Some(f) = pair2(fr, kin, i, j, c, &mut h[0]) {
                 let li = i - base;
                 sf[li][0] += f[0];
                 sf[li][1] += f[1];
@@ -269,14 +417,15 @@ pub(crate) fn forces<const D3: bool>(fr: &Frame, b: &mut Block) {
 pub(crate) fn finish<const D3: bool>(
     fr: &Frame,
     b: &mut Block,
+    kin: &mut impl Kin,
     h_close: f64,
     next: Option<Kick>,
     store: bool,
 ) -> (f64, usize) {
     // Monomorphised on the kick: a run-time test in the loop measured slower.
     match next {
-        Some(k) => finish_k::<D3, true>(fr, b, h_close, k, store),
-        None => finish_k::<D3, false>(fr, b, h_close, k_none(), store),
+        Some(k) => finish_k::<D3, true>(fr, b, kin, h_close, k, store),
+        None => finish_k::<D3, false>(fr, b, kin, h_close, k_none(), store),
     }
 }
 
@@ -291,6 +440,7 @@ fn k_none() -> Kick {
 fn finish_k<const D3: bool, const KICK: bool>(
     fr: &Frame,
     b: &mut Block,
+    kin: &mut impl Kin,
     h_close: f64,
     next: Kick,
     store: bool,
@@ -320,7 +470,7 @@ fn finish_k<const D3: bool, const KICK: bool>(
             let hw = &mut b.wall_hist[l * stride + wi];
             let n = [-wall.normal[0], -wall.normal[1], -wall.normal[2]];
             if D3 {
-                let a = &fr.kin3[i];
+                let a = kin.get3(i);
                 let dist = wall.distance([a[0], a[1], a[2]]);
                 if dist >= ri {
                     *hw = [0.0; 3];
@@ -334,7 +484,7 @@ fn finish_k<const D3: bool, const KICK: bool>(
                     t[q] += ri * wa[q];
                 }
             } else {
-                let a = &fr.kin2[i];
+                let a = kin.get2(i);
                 let dist = (a[0] - wall.point[0]) * wall.normal[0]
                     + (a[1] - wall.point[1]) * wall.normal[1];
                 if dist >= ri {
@@ -371,7 +521,7 @@ fn finish_k<const D3: bool, const KICK: bool>(
             b.omega[l][k] += h_close * b.alpha[l][k];
         }
         if KICK {
-            let (d2, ok) = kick_one::<D3>(fr, b, l, next);
+            let (d2, ok) = kick_one::<D3>(fr, b, kin, l, next);
             if !ok && bad == usize::MAX {
                 bad = i;
             }
@@ -382,10 +532,15 @@ fn finish_k<const D3: bool, const KICK: bool>(
 }
 
 /// [`Kick`] for every particle of the block; returns as [`finish`] does.
-pub(crate) fn kick<const D3: bool>(fr: &Frame, b: &mut Block, k: Kick) -> (f64, usize) {
+pub(crate) fn kick<const D3: bool>(
+    fr: &Frame,
+    b: &mut Block,
+    kin: &mut impl Kin,
+    k: Kick,
+) -> (f64, usize) {
     let (mut max_d2, mut bad) = (0.0f64, usize::MAX);
     for l in 0..b.pos.len() {
-        let (d2, ok) = kick_one::<D3>(fr, b, l, k);
+        let (d2, ok) = kick_one::<D3>(fr, b, kin, l, k);
         if !ok && bad == usize::MAX {
             bad = b.base + l;
         }
@@ -397,7 +552,13 @@ pub(crate) fn kick<const D3: bool>(fr: &Frame, b: &mut Block, k: Kick) -> (f64, 
 /// One particle's kick and drift and its next packed record; returns its squared
 /// displacement since the last build and whether its state is finite.
 #[inline(always)]
-fn kick_one<const D3: bool>(fr: &Frame, b: &mut Block, l: usize, k: Kick) -> (f64, bool) {
+fn kick_one<const D3: bool>(
+    fr: &Frame,
+    b: &mut Block,
+    kin: &mut impl Kin,
+    l: usize,
+    k: Kick,
+) -> (f64, bool) {
     let i = b.base + l;
     let dims = if D3 { 3 } else { 2 };
     let mut d2 = 0.0;
@@ -425,11 +586,12 @@ fn kick_one<const D3: bool>(fr: &Frame, b: &mut Block, l: usize, k: Kick) -> (f6
     }
     let r = fr.radius[i];
     if D3 {
-        b.next3[l] = [
+        let rec = [
             x[0], x[1], x[2], vp[0], vp[1], vp[2], wp[0], wp[1], wp[2], r,
         ];
+        kin.set3(i, rec);
     } else {
-        b.next2[l] = [x[0], x[1], vp[0], vp[1], wp[2], r];
+        kin.set2(i, [x[0], x[1], vp[0], vp[1], wp[2], r]);
     }
     // A non-finite position makes d2 NaN.
     (d2, d2.is_finite() && vp.iter().all(|v| v.is_finite()))

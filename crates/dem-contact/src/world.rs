@@ -4,11 +4,12 @@
 // Per-particle loops index several parallel arrays with one index.
 #![allow(clippy::needless_range_loop)]
 
-use crate::kernel::{self, Block, Frame, Kick};
+use crate::kernel::{self, Block, Frame, Kick, Kin, Own, Records, Shared};
 use crate::law::ContactModel;
 use crate::neighbours::NeighbourList;
 use crate::{ContactLaw, DemError, Par, Particles, Wall};
-use rayon::prelude::*;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
 /// Planar (pseudo-2D, motion in x–y, rotation about z) or full 3D.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -103,11 +104,11 @@ pub struct World {
     /// Packed contact state the force kernels read, one record per particle: planar
     /// `[x, y, v_x, v_y, ω_z, R]`, 3D `[x, y, z, v_x, v_y, v_z, ω_x, ω_y, ω_z, R]`.
     /// Velocities are the predicted end-of-step ones for velocity Verlet.
-    kin2: Vec<[f64; 6]>,
-    kin3: Vec<[f64; 10]>,
+    kin2: Records<6>,
+    kin3: Records<10>,
     /// The records a section writes for the next one (swapped in after it).
-    kin2_next: Vec<[f64; 6]>,
-    kin3_next: Vec<[f64; 10]>,
+    kin2_next: Records<6>,
+    kin3_next: Records<10>,
     /// Set when the caller changed velocities, so the packed state must be refilled.
     kin_stale: bool,
     /// Contact constants of each particle against a wall (`m* = m`, `R* = R`).
@@ -164,7 +165,7 @@ impl WorldState {
     }
 }
 
-/// A step's parallel work (see `World::section`).
+/// One section of parallel work (see [`Region`]).
 #[derive(Debug, Clone, Copy)]
 enum Phase {
     /// The opening kick and drift of velocity Verlet.
@@ -176,6 +177,249 @@ enum Phase {
         next: Option<Kick>,
         store: bool,
     },
+}
+
+impl Phase {
+    /// Whether the section drifts the particles (and writes the next records).
+    fn drifts(&self) -> bool {
+        match self {
+            Phase::Kick(_) => true,
+            Phase::Forces { next, .. } => next.is_some(),
+        }
+    }
+
+    fn run<const D3: bool>(self, fr: &Frame, b: &mut Block, kin: &mut impl Kin) -> (f64, usize) {
+        match self {
+            Phase::Kick(k) => kernel::kick::<D3>(fr, b, kin, k),
+            Phase::Forces {
+                h_close,
+                next,
+                store,
+            } => {
+                kernel::forces::<D3>(fr, b, kin);
+                kernel::finish::<D3>(fr, b, kin, h_close, next, store)
+            }
+        }
+    }
+
+    /// Whether this section, if it drifts, ends a region: its drift met a non-finite
+    /// state or needs a neighbour rebuild.
+    fn stops(&self, (d2, bad): (f64, usize), half_skin2: f64) -> bool {
+        self.drifts() && (bad != usize::MAX || d2 > half_skin2)
+    }
+}
+
+/// The sections of a call.
+#[derive(Debug, Clone, Copy)]
+enum Plan {
+    /// `n` steps. Velocity Verlet opens with a kick and drift, then has one forces
+    /// section per step, each ending with the next step's kick and drift but the last;
+    /// Euler has one forces section per step, each ending with its own kick and drift.
+    Advance {
+        verlet: bool,
+        n: u64,
+        h_close: f64,
+        open: Kick,
+    },
+    /// Forces and accelerations at the current state.
+    Forces,
+}
+
+impl Plan {
+    fn sections(&self) -> u64 {
+        match *self {
+            Plan::Advance { verlet, n, .. } => n + u64::from(verlet),
+            Plan::Forces => 1,
+        }
+    }
+
+    /// Steps completed by the first `g` sections.
+    fn steps_in(&self, g: u64) -> u64 {
+        match *self {
+            Plan::Advance { verlet: true, .. } => g.saturating_sub(1),
+            Plan::Advance { .. } => g,
+            Plan::Forces => 0,
+        }
+    }
+
+    fn phase(&self, g: u64) -> Phase {
+        match *self {
+            Plan::Advance {
+                verlet: true, open, ..
+            } if g == 0 => Phase::Kick(open),
+            Plan::Advance {
+                verlet,
+                n,
+                h_close,
+                open,
+            } => {
+                let last = if verlet { g == n } else { g + 1 == n };
+                Phase::Forces {
+                    h_close,
+                    next: (!verlet || !last).then_some(open),
+                    store: last,
+                }
+            }
+            Plan::Forces => Phase::Forces {
+                h_close: 0.0,
+                next: None,
+                store: true,
+            },
+        }
+    }
+}
+
+/// A drift result of one block: largest squared displacement (as bits) and first
+/// non-finite particle.
+#[derive(Debug)]
+struct Slot {
+    max_d2: AtomicU64,
+    bad: AtomicUsize,
+}
+
+/// One parallel region: consecutive sections of a [`Plan`], each split into the blocks
+/// of the partition. Every thread of the pool runs [`Region::work`]: it claims the next
+/// (section, block) from one counter, waits until the previous section is complete,
+/// and runs it. Whoever is there does the work, so a thread that comes late (asleep,
+/// descheduled or busy elsewhere) delays nothing and nothing waits for a thread that
+/// has not claimed work: no deadlock, whatever else runs on the pool. A section reads
+/// one buffer of packed records and writes the other, which is why one section must be
+/// complete before the next starts, and no more.
+struct Region<'f, 'b> {
+    frame: Frame<'f>,
+    /// The records of even and odd sections.
+    kins: [Shared<'f>; 2],
+    blocks: Vec<Mutex<Block<'b>>>,
+    plan: Plan,
+    g0: u64,
+    sections: usize,
+    half_skin2: f64,
+    claim: AtomicUsize,
+    done: AtomicUsize,
+    /// The first section not run (`usize::MAX` while none is known).
+    stop_at: AtomicUsize,
+    /// Set when a block panicked, so that nobody waits for it.
+    abort: AtomicBool,
+    /// Per section parity, per block.
+    slots: [Vec<Slot>; 2],
+}
+
+/// Marks the region aborted if dropped while a block's work panics.
+struct AbortOnUnwind<'a>(&'a AtomicBool);
+
+impl Drop for AbortOnUnwind<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.store(true, Ordering::Release);
+        }
+    }
+}
+
+impl<'f, 'b> Region<'f, 'b> {
+    fn new(
+        frame: Frame<'f>,
+        kins: [Shared<'f>; 2],
+        blocks: Vec<Mutex<Block<'b>>>,
+        plan: Plan,
+        g0: u64,
+        half_skin2: f64,
+    ) -> Self {
+        let slots = || {
+            (0..blocks.len())
+                .map(|_| Slot {
+                    max_d2: AtomicU64::new(0),
+                    bad: AtomicUsize::new(usize::MAX),
+                })
+                .collect()
+        };
+        Self {
+            frame,
+            kins,
+            plan,
+            g0,
+            sections: (plan.sections() - g0) as usize,
+            half_skin2,
+            claim: AtomicUsize::new(0),
+            done: AtomicUsize::new(0),
+            stop_at: AtomicUsize::new(usize::MAX),
+            abort: AtomicBool::new(false),
+            slots: [slots(), slots()],
+            blocks,
+        }
+    }
+
+    fn work<const D3: bool>(&self) {
+        let nb = self.blocks.len();
+        loop {
+            let c = self.claim.fetch_add(1, Ordering::Relaxed);
+            let (s, t) = (c / nb, c % nb);
+            if s >= self.sections {
+                return;
+            }
+            if s > 0 {
+                if !self.wait_done(s * nb) {
+                    return;
+                }
+                if self.stops_after(s - 1) {
+                    self.stop_at.store(s, Ordering::Relaxed);
+                    return;
+                }
+            }
+            let phase = self.plan.phase(self.g0 + s as u64);
+            let (max_d2, bad) = {
+                let _guard = AbortOnUnwind(&self.abort);
+                let mut block = self.blocks[t]
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner);
+                phase.run::<D3>(&self.frame, &mut block, &mut { self.kins[s % 2] })
+            };
+            let slot = &self.slots[s % 2][t];
+            slot.max_d2.store(max_d2.to_bits(), Ordering::Relaxed);
+            slot.bad.store(bad, Ordering::Relaxed);
+            self.done.fetch_add(1, Ordering::Release);
+        }
+    }
+
+    /// Waits until `target` blocks are done; false if the region was aborted.
+    fn wait_done(&self, target: usize) -> bool {
+        let mut spins = 0u32;
+        while self.done.load(Ordering::Acquire) < target {
+            if self.abort.load(Ordering::Acquire) {
+                return false;
+            }
+            // Spin briefly (a section lasts tens of microseconds), then let others run.
+            if spins < 256 {
+                std::hint::spin_loop();
+                spins += 1;
+            } else {
+                std::thread::yield_now();
+            }
+        }
+        true
+    }
+
+    /// The drift result of complete section `s`, over its blocks.
+    fn result(&self, s: usize) -> (f64, usize) {
+        self.slots[s % 2]
+            .iter()
+            .fold((0.0f64, usize::MAX), |(d2, bad), x| {
+                let d = f64::from_bits(x.max_d2.load(Ordering::Relaxed));
+                (d2.max(d), bad.min(x.bad.load(Ordering::Relaxed)))
+            })
+    }
+
+    /// Whether the region ends after complete section `s`: its drift met a non-finite
+    /// state or needs a neighbour rebuild.
+    fn stops_after(&self, s: usize) -> bool {
+        let phase = self.plan.phase(self.g0 + s as u64);
+        phase.stops(self.result(s), self.half_skin2)
+    }
+
+    /// Sections run and the last one's drift result, once every thread has returned.
+    fn outcome(&self) -> (u64, (f64, usize)) {
+        let ran = self.stop_at.load(Ordering::Relaxed).min(self.sections);
+        (ran as u64, self.result(ran - 1))
+    }
 }
 
 /// Particles split into contiguous blocks, one per thread (see the `kernel` module).
@@ -265,10 +509,10 @@ impl World {
             model,
             settings,
             nl: NeighbourList::new(sf * 2.0 * r_max),
-            kin2: Vec::new(),
-            kin3: Vec::new(),
-            kin2_next: Vec::new(),
-            kin3_next: Vec::new(),
+            kin2: Records::default(),
+            kin3: Records::default(),
+            kin2_next: Records::default(),
+            kin3_next: Records::default(),
             kin_stale: true,
             wall_coef: Vec::new(),
             inv_mass: Vec::new(),
@@ -298,8 +542,8 @@ impl World {
             nl: self.nl.clone(),
             wall_hist: self.wall_hist.clone(),
             wall_mask: self.wall_mask.clone(),
-            kin2: self.kin2.clone(),
-            kin3: self.kin3.clone(),
+            kin2: self.kin2.to_vec(),
+            kin3: self.kin3.to_vec(),
             kin_stale: self.kin_stale,
             wall_coef: self.wall_coef.clone(),
             inv_mass: self.inv_mass.clone(),
@@ -352,8 +596,8 @@ impl World {
         self.nl = nl;
         self.wall_hist = wall_hist;
         self.wall_mask = wall_mask;
-        self.kin2 = kin2;
-        self.kin3 = kin3;
+        self.kin2 = kin2.into();
+        self.kin3 = kin3.into();
         self.kin_stale = kin_stale;
         self.wall_coef = wall_coef;
         self.inv_mass = inv_mass;
@@ -591,39 +835,26 @@ impl World {
         let verlet = self.settings.integrator == Integrator::VelocityVerlet;
         // Velocity Verlet: kick Δt/2, drift Δt, forces, kick Δt/2. Euler (§2.4):
         // forces, then v += a Δt and x += v Δt.
-        let (h_close, open) = if verlet {
-            let k = Kick {
-                h_v: 0.5 * dt,
-                h_x: dt,
-                h_pred: 0.5 * dt,
-            };
-            (0.5 * dt, k)
-        } else {
-            let k = Kick {
-                h_v: dt,
-                h_x: dt,
-                h_pred: 0.0,
-            };
-            (0.0, k)
+        let open = Kick {
+            h_v: if verlet { 0.5 * dt } else { dt },
+            h_x: dt,
+            h_pred: if verlet { 0.5 * dt } else { 0.0 },
         };
-        if verlet {
-            let r = self.section::<D3>(par, Phase::Kick(open));
-            self.after_drift(r, self.steps + 1)?;
-        }
-        for s in 0..n {
-            let last = s + 1 == n;
-            let next = (!verlet || !last).then_some(open);
-            let phase = Phase::Forces {
-                h_close,
-                next,
-                store: last,
-            };
-            let r = self.section::<D3>(par, phase);
-            self.steps += 1;
-            if next.is_some() {
-                // Velocity Verlet's drift here opens the next step.
-                let step = if verlet { self.steps + 1 } else { self.steps };
-                self.after_drift(r, step)?;
+        let plan = Plan::Advance {
+            verlet,
+            n,
+            h_close: if verlet { 0.5 * dt } else { 0.0 },
+            open,
+        };
+        let steps0 = self.steps;
+        let mut g = 0;
+        while g < plan.sections() {
+            let (ran, last) = self.region::<D3>(par, plan, g);
+            g += ran;
+            self.steps = steps0 + plan.steps_in(g);
+            if plan.phase(g - 1).drifts() {
+                // The drift of section g − 1 belongs to step g of this call.
+                self.after_drift(last, steps0 + g)?;
             }
         }
         Ok(())
@@ -668,28 +899,18 @@ impl World {
         let p = &self.p;
         let n = p.len();
         if self.settings.dimension == Dimension::Spatial {
-            self.kin3.clear();
-            self.kin3.extend((0..n).map(|i| {
+            let rec = |i: usize| {
                 let (x, v, w) = (p.pos[i], p.vel[i], p.omega[i]);
-                [
-                    x[0],
-                    x[1],
-                    x[2],
-                    v[0],
-                    v[1],
-                    v[2],
-                    w[0],
-                    w[1],
-                    w[2],
-                    p.radius[i],
-                ]
-            }));
+                let r = p.radius[i];
+                [x[0], x[1], x[2], v[0], v[1], v[2], w[0], w[1], w[2], r]
+            };
+            self.kin3 = (0..n).map(rec).collect::<Vec<_>>().into();
         } else {
-            self.kin2.clear();
-            self.kin2.extend((0..n).map(|i| {
+            let rec = |i: usize| {
                 let (x, v, w) = (p.pos[i], p.vel[i], p.omega[i]);
                 [x[0], x[1], v[0], v[1], w[2], p.radius[i]]
-            }));
+            };
+            self.kin2 = (0..n).map(rec).collect::<Vec<_>>().into();
         }
         self.kin_stale = false;
     }
@@ -723,11 +944,9 @@ impl World {
                 wall_hist.extend_from_slice(&old[o * n_w..(o + 1) * n_w]);
             }
             if d3 {
-                let old = std::mem::take(k3);
-                k3.extend(order.iter().map(|&o| old[o as usize]));
+                k3.permute(order);
             } else {
-                let old = std::mem::take(k2);
-                k2.extend(order.iter().map(|&o| old[o as usize]));
+                k2.permute(order);
             }
         };
         if d3 {
@@ -771,14 +990,9 @@ impl World {
         if self.kin_stale {
             self.fill_kin();
         }
-        let phase = Phase::Forces {
-            h_close: 0.0,
-            next: None,
-            store: true,
-        };
         match self.settings.dimension {
-            Dimension::Planar => self.section::<false>(par, phase),
-            Dimension::Spatial => self.section::<true>(par, phase),
+            Dimension::Planar => self.region::<false>(par, Plan::Forces, 0),
+            Dimension::Spatial => self.region::<true>(par, Plan::Forces, 0),
         };
     }
 
@@ -833,11 +1047,11 @@ impl World {
             .extend(part.incoming.iter().map(|&k| self.nl.hist[k as usize]));
     }
 
-    /// One parallel section: every block runs `phase` on its own particles, on as many
-    /// blocks as the current rayon pool has threads (one for [`Par::Seq`]). Returns the
-    /// largest squared displacement since the last build and the first non-finite
-    /// particle (`usize::MAX` if none) of the drifts it made.
-    fn section<const D3: bool>(&mut self, par: Par, phase: Phase) -> (f64, usize) {
+    /// Runs the sections `g0..` of `plan` as one parallel region over the current
+    /// rayon pool (the calling thread alone for [`Par::Seq`]), until the plan ends or a
+    /// drift needs a neighbour rebuild or met a non-finite state. Returns how many
+    /// sections ran and the last one's drift result (see [`kernel::finish`]).
+    fn region<const D3: bool>(&mut self, par: Par, plan: Plan, g0: u64) -> (u64, (f64, usize)) {
         let threads = match par {
             Par::Seq => 1,
             Par::Rayon => rayon::current_num_threads().max(1),
@@ -857,9 +1071,9 @@ impl World {
             self.sum_t.resize(n, [0.0; 3]);
         }
         if D3 {
-            self.kin3_next.resize(n, [0.0; 10]);
+            self.kin3_next.resize(n);
         } else {
-            self.kin2_next.resize(n, [0.0; 6]);
+            self.kin2_next.resize(n);
         }
         let Particles {
             pos,
@@ -874,8 +1088,6 @@ impl World {
         let fr = Frame {
             pairs: &self.nl.pairs,
             coef: &self.nl.coef,
-            kin2: &self.kin2,
-            kin3: &self.kin3,
             model: self.model,
             dt: self.dt,
             gravity: self.settings.gravity,
@@ -889,7 +1101,7 @@ impl World {
             at_build: &self.nl.pos_at_build,
         };
         let part = &mut self.part;
-        let whole = Block {
+        let mut rest = Block {
             base: 0,
             pair_base: 0,
             incoming: &part.incoming,
@@ -905,25 +1117,42 @@ impl World {
             sum_f: &mut self.sum_f,
             sum_t: if D3 { &mut self.sum_t } else { &mut [] },
             wall_hist: &mut self.wall_hist,
-            next2: if D3 { &mut [] } else { &mut self.kin2_next },
-            next3: if D3 { &mut self.kin3_next } else { &mut [] },
         };
-        let run = |mut b: Block| match phase {
-            Phase::Kick(k) => kernel::kick::<D3>(&fr, &mut b, k),
-            Phase::Forces {
-                h_close,
-                next,
-                store,
-            } => {
-                kernel::forces::<D3>(&fr, &mut b);
-                kernel::finish::<D3>(&fr, &mut b, h_close, next, store)
+        let half_skin2 = 0.25 * self.nl.skin.powi(2);
+        let sections = plan.sections() - g0;
+        let (k2, k2n) = (&mut self.kin2, &mut self.kin2_next);
+        let (k3, k3n) = (&mut self.kin3, &mut self.kin3_next);
+        let (ran, last) = if threads == 1 {
+            let mut last = (0.0, usize::MAX);
+            let mut ran = 0;
+            while ran < sections {
+                let phase = plan.phase(g0 + ran);
+                let (a2, b2) = (k2.as_mut_slice(), k2n.as_mut_slice());
+                let (a3, b3) = (k3.as_mut_slice(), k3n.as_mut_slice());
+                let mut kin = if ran % 2 == 0 {
+                    Own {
+                        cur2: a2,
+                        cur3: a3,
+                        next2: b2,
+                        next3: b3,
+                    }
+                } else {
+                    Own {
+                        cur2: b2,
+                        cur3: b3,
+                        next2: a2,
+                        next3: a3,
+                    }
+                };
+                last = phase.run::<D3>(&fr, &mut rest, &mut kin);
+                ran += 1;
+                if phase.stops(last, half_skin2) {
+                    break;
+                }
             }
-        };
-        let result = if threads == 1 {
-            run(whole)
+            (ran, last)
         } else {
             let mut blocks = Vec::with_capacity(threads);
-            let mut rest = whole;
             for t in 0..threads - 1 {
                 let (head, tail) = rest.split(
                     part.bounds[t + 1] - part.bounds[t],
@@ -931,27 +1160,39 @@ impl World {
                     part.in_bounds[t + 1] - part.in_bounds[t],
                     stride,
                 );
-                blocks.push(head);
+                blocks.push(Mutex::new(head));
                 rest = tail;
             }
-            blocks.push(rest);
-            blocks
-                .into_par_iter()
-                .map(run)
-                .reduce(|| (0.0, usize::MAX), |a, b| (a.0.max(b.0), a.1.min(b.1)))
+            blocks.push(Mutex::new(rest));
+            let (a2, b2) = (k2.as_slice(), k2n.as_slice());
+            let (a3, b3) = (k3.as_slice(), k3n.as_slice());
+            let kins = [
+                Shared {
+                    cur2: a2,
+                    cur3: a3,
+                    next2: b2,
+                    next3: b3,
+                },
+                Shared {
+                    cur2: b2,
+                    cur3: b3,
+                    next2: a2,
+                    next3: a3,
+                },
+            ];
+            let region = Region::new(fr, kins, blocks, plan, g0, half_skin2);
+            rayon::broadcast(|_| region.work::<D3>());
+            region.outcome()
         };
-        let drifted = match phase {
-            Phase::Kick(_) => true,
-            Phase::Forces { next, .. } => next.is_some(),
-        };
-        if drifted {
+        let drifts = (g0..g0 + ran).filter(|&g| plan.phase(g).drifts()).count();
+        if drifts % 2 == 1 {
             std::mem::swap(&mut self.kin2, &mut self.kin2_next);
             std::mem::swap(&mut self.kin3, &mut self.kin3_next);
         }
-        if let Phase::Forces { .. } = phase {
+        if (g0..g0 + ran).any(|g| matches!(plan.phase(g), Phase::Forces { .. })) {
             self.accel_stale = false;
         }
-        result
+        (ran, last)
     }
 }
 

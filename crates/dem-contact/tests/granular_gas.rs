@@ -225,6 +225,40 @@ fn advance_is_repeated_steps_bit_for_bit() {
 }
 
 #[test]
+fn worlds_advancing_at_once_on_one_pool_neither_wait_nor_differ() {
+    // Two worlds stepped concurrently by tasks of the same two-thread pool: each parallel
+    // region is done by whichever threads are free, so neither waits on the other (a
+    // barrier per section would deadlock here), and each gives its sequential result.
+    let reference = {
+        let mut w = dense_bed(Dimension::Planar);
+        w.advance(400, Par::Seq).unwrap();
+        state_hash(&w)
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let (a, b) = pool.install(|| {
+        rayon::join(
+            || {
+                let mut w = dense_bed(Dimension::Planar);
+                for _ in 0..40 {
+                    w.advance(10, Par::Rayon).unwrap();
+                }
+                state_hash(&w)
+            },
+            || {
+                let mut w = dense_bed(Dimension::Planar);
+                w.advance(400, Par::Rayon).unwrap();
+                state_hash(&w)
+            },
+        )
+    });
+    assert_eq!(a, reference);
+    assert_eq!(b, reference);
+}
+
+#[test]
 fn invalid_input_is_refused_with_the_field_named() {
     let mut p = Particles::default();
     assert!(matches!(
