@@ -115,6 +115,73 @@ pub(crate) struct Shared<'a> {
     pub next3: &'a [[AtomicU64; 10]],
 }
 
+/// A block's private copy of the records it reads, global indices `lo..lo + len`, in
+/// two buffers (this section's and the next one's).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Window {
+    pub lo: usize,
+    pub w2: [Vec<[f64; 6]>; 2],
+    pub w3: [Vec<[f64; 10]>; 2],
+}
+
+/// A block in a region: it reads its private window with plain loads (relaxed atomics
+/// measured 9 % slower) and writes its next records both there and to the shared
+/// buffer, from which the other blocks copy the ones they need.
+pub(crate) struct Private<'a> {
+    pub lo: usize,
+    pub cur2: &'a [[f64; 6]],
+    pub cur3: &'a [[f64; 10]],
+    pub next2: &'a mut [[f64; 6]],
+    pub next3: &'a mut [[f64; 10]],
+    pub shared: Shared<'a>,
+}
+
+impl Window {
+    /// Refreshes buffer `p` from the shared records `from` of this section: all of it
+    /// (`all`, at a region's start) or only the halo outside the block's own
+    /// particles `own`.
+    pub fn fill(&mut self, p: usize, from: &Shared, own: std::ops::Range<usize>, all: bool) {
+        let lo = self.lo;
+        let (w2, w3) = (&mut self.w2[p], &mut self.w3[p]);
+        let hi = lo + w2.len().max(w3.len());
+        let ranges = if all {
+            [lo..hi, hi..hi]
+        } else {
+            [lo..own.start, own.end..hi]
+        };
+        for r in ranges {
+            for i in r {
+                if w2.is_empty() {
+                    w3[i - lo] = shared_get(&from.cur3[i]);
+                } else {
+                    w2[i - lo] = shared_get(&from.cur2[i]);
+                }
+            }
+        }
+    }
+}
+
+impl Kin for Private<'_> {
+    #[inline(always)]
+    fn get2(&mut self, i: usize) -> [f64; 6] {
+        self.cur2[i - self.lo]
+    }
+    #[inline(always)]
+    fn get3(&mut self, i: usize) -> [f64; 10] {
+        self.cur3[i - self.lo]
+    }
+    #[inline(always)]
+    fn set2(&mut self, i: usize, v: [f64; 6]) {
+        self.next2[i - self.lo] = v;
+        shared_set(&self.shared.next2[i], v);
+    }
+    #[inline(always)]
+    fn set3(&mut self, i: usize, v: [f64; 10]) {
+        self.next3[i - self.lo] = v;
+        shared_set(&self.shared.next3[i], v);
+    }
+}
+
 #[inline(always)]
 fn own_get<const R: usize>(r: &mut [AtomicU64; R]) -> [f64; R] {
     std::array::from_fn(|k| f64::from_bits(*r[k].get_mut()))

@@ -4,7 +4,7 @@
 // Per-particle loops index several parallel arrays with one index.
 #![allow(clippy::needless_range_loop)]
 
-use crate::kernel::{self, Block, Frame, Kick, Kin, Own, Records, Shared};
+use crate::kernel::{self, Block, Frame, Kick, Kin, Own, Private, Records, Shared, Window};
 use crate::law::ContactModel;
 use crate::neighbours::NeighbourList;
 use crate::{ContactLaw, DemError, Par, Particles, Wall};
@@ -289,7 +289,7 @@ struct Region<'f, 'b> {
     frame: Frame<'f>,
     /// The records of even and odd sections.
     kins: [Shared<'f>; 2],
-    blocks: Vec<Mutex<Block<'b>>>,
+    blocks: Vec<Mutex<(Block<'b>, &'b mut Window)>>,
     plan: Plan,
     g0: u64,
     sections: usize,
@@ -302,6 +302,12 @@ struct Region<'f, 'b> {
     abort: AtomicBool,
     /// Per section parity, per block.
     slots: [Vec<Slot>; 2],
+}
+
+/// Buffer `p` of two, and the other, mutable.
+fn pair_of<T>(w: &mut [Vec<T>; 2], p: usize) -> (&[T], &mut [T]) {
+    let [a, b] = w;
+    if p == 0 { (a, b) } else { (b, a) }
 }
 
 /// Marks the region aborted if dropped while a block's work panics.
@@ -319,7 +325,7 @@ impl<'f, 'b> Region<'f, 'b> {
     fn new(
         frame: Frame<'f>,
         kins: [Shared<'f>; 2],
-        blocks: Vec<Mutex<Block<'b>>>,
+        blocks: Vec<Mutex<(Block<'b>, &'b mut Window)>>,
         plan: Plan,
         g0: u64,
         half_skin2: f64,
@@ -368,10 +374,25 @@ impl<'f, 'b> Region<'f, 'b> {
             let phase = self.plan.phase(self.g0 + s as u64);
             let (max_d2, bad) = {
                 let _guard = AbortOnUnwind(&self.abort);
-                let mut block = self.blocks[t]
+                let mut guard = self.blocks[t]
                     .lock()
                     .unwrap_or_else(std::sync::PoisonError::into_inner);
-                phase.run::<D3>(&self.frame, &mut block, &mut { self.kins[s % 2] })
+                let (block, win) = &mut *guard;
+                let shared = self.kins[s % 2];
+                let own = block.base..block.base + block.pos.len();
+                let p = s % 2;
+                win.fill(p, &shared, own, s == 0);
+                let (cur2, next2) = pair_of(&mut win.w2, p);
+                let (cur3, next3) = pair_of(&mut win.w3, p);
+                let mut kin = Private {
+                    lo: win.lo,
+                    cur2,
+                    cur3,
+                    next2,
+                    next3,
+                    shared,
+                };
+                phase.run::<D3>(&self.frame, block, &mut kin)
             };
             let slot = &self.slots[s % 2][t];
             slot.max_d2.store(max_d2.to_bits(), Ordering::Relaxed);
@@ -438,6 +459,8 @@ struct Partition {
     in_bounds: Vec<usize>,
     /// The incoming pairs' own copies of the tangential history.
     cross_hist: Vec<[f64; 3]>,
+    /// Each block's private records (own particles and halo).
+    windows: Vec<Window>,
 }
 
 /// Walls are tracked per particle in a 64-bit mask.
@@ -1039,6 +1062,27 @@ impl World {
             part.in_bounds.clear();
             part.in_bounds
                 .extend((0..=threads).map(|t| reach.partition_point(|&(b, _)| b < t)));
+            // Each block reads its own particles, the first particles of its incoming
+            // pairs and the second particles of its own pairs.
+            let d3 = self.settings.dimension == Dimension::Spatial;
+            part.windows.resize_with(threads, Window::default);
+            for t in 0..threads {
+                let (a, b) = (part.bounds[t], part.bounds[t + 1]);
+                let inc = &part.incoming[part.in_bounds[t]..part.in_bounds[t + 1]];
+                let own = &pairs[part.pair_bounds[t]..part.pair_bounds[t + 1]];
+                let lo = inc
+                    .iter()
+                    .map(|&k| pairs[k as usize][0] as usize)
+                    .fold(a, usize::min);
+                let hi = own.iter().map(|p| p[1] as usize + 1).fold(b, usize::max);
+                let w = &mut part.windows[t];
+                w.lo = lo;
+                for buf in 0..2 {
+                    let (len2, len3) = if d3 { (0, hi - lo) } else { (hi - lo, 0) };
+                    w.w2[buf].resize(len2, [0.0; 6]);
+                    w.w3[buf].resize(len3, [0.0; 10]);
+                }
+            }
             part.threads = threads;
             part.builds = self.nl.builds;
         }
@@ -1153,6 +1197,7 @@ impl World {
             (ran, last)
         } else {
             let mut blocks = Vec::with_capacity(threads);
+            let mut windows = part.windows.iter_mut();
             for t in 0..threads - 1 {
                 let (head, tail) = rest.split(
                     part.bounds[t + 1] - part.bounds[t],
@@ -1160,10 +1205,16 @@ impl World {
                     part.in_bounds[t + 1] - part.in_bounds[t],
                     stride,
                 );
-                blocks.push(Mutex::new(head));
+                blocks.push(Mutex::new((
+                    head,
+                    windows.next().expect("a window per block"),
+                )));
                 rest = tail;
             }
-            blocks.push(Mutex::new(rest));
+            blocks.push(Mutex::new((
+                rest,
+                windows.next().expect("a window per block"),
+            )));
             let (a2, b2) = (k2.as_slice(), k2n.as_slice());
             let (a3, b3) = (k3.as_slice(), k3n.as_slice());
             let kins = [
