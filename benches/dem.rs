@@ -1,6 +1,8 @@
 //! ns per particle-step of the seed's settled 2400-particle bed (dem-contact), planar
-//! and 3D, on 1 and 2 threads. The bed is prepared once per mode as in
-//! `cargo run --release -p dem-contact --example deposit` (LIGGGHTS peer settings).
+//! and 3D, on 1 and 2 threads: 100 steps per iteration through `World::advance`, as
+//! the coupled bed and the `deposit` example run them. The bed is prepared once per
+//! mode as in `cargo run --release -p dem-contact --example deposit` (LIGGGHTS peer
+//! settings).
 //!
 //! ```text
 //! cargo bench --bench dem
@@ -23,7 +25,8 @@ fn settled(dim: Dimension) -> World {
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("dem_settled_bed");
-    g.throughput(Throughput::Elements(2400));
+    const STEPS: u64 = 100;
+    g.throughput(Throughput::Elements(2400 * STEPS));
     g.sample_size(30);
     for (name, dim) in [("planar", Dimension::Planar), ("3d", Dimension::Spatial)] {
         let world = settled(dim);
@@ -35,7 +38,7 @@ fn bench(c: &mut Criterion) {
             let par = if threads == 1 { Par::Seq } else { Par::Rayon };
             let mut w = world.clone();
             g.bench_function(format!("{name}/{threads}-thread"), |b| {
-                pool.install(|| b.iter(|| w.step(par).unwrap()))
+                pool.install(|| b.iter(|| w.advance(STEPS, par).unwrap()))
             });
         }
     }

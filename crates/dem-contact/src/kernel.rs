@@ -120,15 +120,20 @@ pub(crate) struct Shared<'a> {
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Window {
     pub lo: usize,
+    pub hi: usize,
+    /// Own particles below `export.0` or from `export.1` on lie in other blocks'
+    /// windows, so their records also go to the shared buffer.
+    pub export: (usize, usize),
     pub w2: [Vec<[f64; 6]>; 2],
     pub w3: [Vec<[f64; 10]>; 2],
 }
 
 /// A block in a region: it reads its private window with plain loads (relaxed atomics
-/// measured 9 % slower) and writes its next records both there and to the shared
-/// buffer, from which the other blocks copy the ones they need.
+/// measured 9 % slower) and writes its next records there, and those that other blocks
+/// read also to the shared buffer, from which they copy them.
 pub(crate) struct Private<'a> {
     pub lo: usize,
+    pub export: (usize, usize),
     pub cur2: &'a [[f64; 6]],
     pub cur3: &'a [[f64; 10]],
     pub next2: &'a mut [[f64; 6]],
@@ -137,13 +142,30 @@ pub(crate) struct Private<'a> {
 }
 
 impl Window {
+    /// Writes the own records of buffer `p` (particles `own`) to `to`.
+    pub fn publish(
+        &mut self,
+        p: usize,
+        own: std::ops::Range<usize>,
+        to2: &mut Records<6>,
+        to3: &mut Records<10>,
+    ) {
+        let lo = self.lo;
+        for i in own {
+            if self.w2[p].is_empty() {
+                own_set(&mut to3.0[i], self.w3[p][i - lo]);
+            } else {
+                own_set(&mut to2.0[i], self.w2[p][i - lo]);
+            }
+        }
+    }
+
     /// Refreshes buffer `p` from the shared records `from` of this section: all of it
     /// (`all`, at a region's start) or only the halo outside the block's own
     /// particles `own`.
     pub fn fill(&mut self, p: usize, from: &Shared, own: std::ops::Range<usize>, all: bool) {
-        let lo = self.lo;
+        let (lo, hi) = (self.lo, self.hi);
         let (w2, w3) = (&mut self.w2[p], &mut self.w3[p]);
-        let hi = lo + w2.len().max(w3.len());
         let ranges = if all {
             [lo..hi, hi..hi]
         } else {
@@ -173,12 +195,16 @@ impl Kin for Private<'_> {
     #[inline(always)]
     fn set2(&mut self, i: usize, v: [f64; 6]) {
         self.next2[i - self.lo] = v;
-        shared_set(&self.shared.next2[i], v);
+        if i < self.export.0 || i >= self.export.1 {
+            shared_set(&self.shared.next2[i], v);
+        }
     }
     #[inline(always)]
     fn set3(&mut self, i: usize, v: [f64; 10]) {
         self.next3[i - self.lo] = v;
-        shared_set(&self.shared.next3[i], v);
+        if i < self.export.0 || i >= self.export.1 {
+            shared_set(&self.shared.next3[i], v);
+        }
     }
 }
 
@@ -578,21 +604,31 @@ fn finish_k<const D3: bool, const KICK: bool>(
             b.torque[l] = t;
         }
         let dims = if D3 { 3 } else { 2 };
+        let (mut acc, mut v) = (b.accel[l], b.vel[l]);
         for k in 0..dims {
-            b.accel[l][k] = (f[k] + fr.f_ext[i][k]) * fr.inv_mass[i] + fr.gravity[k];
-            b.vel[l][k] += h_close * b.accel[l][k];
+            acc[k] = (f[k] + fr.f_ext[i][k]) * fr.inv_mass[i] + fr.gravity[k];
+            v[k] += h_close * acc[k];
         }
         let ks = if D3 { 0 } else { 2 };
+        let (mut alp, mut w) = (b.alpha[l], b.omega[l]);
         for k in ks..3 {
-            b.alpha[l][k] = t[k] * fr.inv_inertia[i];
-            b.omega[l][k] += h_close * b.alpha[l][k];
+            alp[k] = t[k] * fr.inv_inertia[i];
+            w[k] += h_close * alp[k];
         }
         if KICK {
-            let (d2, ok) = kick_one::<D3>(fr, b, kin, l, next);
+            // The accelerations go straight on to the next kick: only a section that
+            // ends a call without one keeps them (velocity Verlet's next call opens
+            // with them; Euler's does not use them).
+            let (d2, ok) = kick_one::<D3>(fr, b, kin, l, next, [acc, alp, v, w]);
             if !ok && bad == usize::MAX {
                 bad = i;
             }
             max_d2 = max_d2.max(d2);
+        } else {
+            b.accel[l] = acc;
+            b.alpha[l] = alp;
+            b.vel[l] = v;
+            b.omega[l] = w;
         }
     }
     (max_d2, bad)
@@ -607,7 +643,8 @@ pub(crate) fn kick<const D3: bool>(
 ) -> (f64, usize) {
     let (mut max_d2, mut bad) = (0.0f64, usize::MAX);
     for l in 0..b.pos.len() {
-        let (d2, ok) = kick_one::<D3>(fr, b, kin, l, k);
+        let state = [b.accel[l], b.alpha[l], b.vel[l], b.omega[l]];
+        let (d2, ok) = kick_one::<D3>(fr, b, kin, l, k, state);
         if !ok && bad == usize::MAX {
             bad = b.base + l;
         }
@@ -625,6 +662,7 @@ fn kick_one<const D3: bool>(
     kin: &mut impl Kin,
     l: usize,
     k: Kick,
+    [acc, alp, mut v, mut w]: [[f64; 3]; 4],
 ) -> (f64, bool) {
     let i = b.base + l;
     let dims = if D3 { 3 } else { 2 };
@@ -634,23 +672,22 @@ fn kick_one<const D3: bool>(
     // stalls store forwarding (measured: 40 % of this pass).
     let mut x = b.pos[l];
     for q in 0..dims {
-        let a = b.accel[l][q];
-        let v = b.vel[l][q] + k.h_v * a;
-        b.vel[l][q] = v;
-        vp[q] = v + k.h_pred * a;
-        x[q] += k.h_x * v;
+        let a = acc[q];
+        v[q] += k.h_v * a;
+        vp[q] = v[q] + k.h_pred * a;
+        x[q] += k.h_x * v[q];
         let d = x[q] - fr.at_build[i][q];
         d2 += d * d;
     }
     b.pos[l] = x;
+    b.vel[l] = v;
     let mut wp = [0.0; 3];
     let ks = if D3 { 0 } else { 2 };
     for q in ks..3 {
-        let al = b.alpha[l][q];
-        let w = b.omega[l][q] + k.h_v * al;
-        b.omega[l][q] = w;
-        wp[q] = w + k.h_pred * al;
+        w[q] += k.h_v * alp[q];
+        wp[q] = w[q] + k.h_pred * alp[q];
     }
+    b.omega[l] = w;
     let r = fr.radius[i];
     if D3 {
         let rec = [

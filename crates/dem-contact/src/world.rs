@@ -386,6 +386,7 @@ impl<'f, 'b> Region<'f, 'b> {
                 let (cur3, next3) = pair_of(&mut win.w3, p);
                 let mut kin = Private {
                     lo: win.lo,
+                    export: win.export,
                     cur2,
                     cur3,
                     next2,
@@ -1019,16 +1020,18 @@ impl World {
         };
     }
 
-    /// Blocks of particles for `threads` threads, balanced by particles plus pairs
-    /// (their costs are alike), and each block's incoming pairs, with fresh copies of
-    /// their history.
+    /// Blocks of particles for `threads` threads, balanced by particles and pairs, each
+    /// block's incoming pairs (with fresh copies of their history), its window of
+    /// records and the part of it other blocks read.
     fn partition(&mut self, threads: usize) {
         let part = &mut self.part;
         let pairs = &self.nl.pairs;
         if part.threads != threads || part.builds != self.nl.builds {
             let n = self.p.len();
             let first_pairs = |i: usize| pairs.partition_point(|p| (p[0] as usize) < i);
-            let work = |i: usize| i + first_pairs(i);
+            // A particle's own work (walls, kicks, records) weighs 1.4 pairs: the
+            // balance that measured fastest on two threads (1.0–2.0 tried).
+            let work = |i: usize| 7 * i + 5 * first_pairs(i);
             let total = work(n);
             part.bounds.clear();
             part.bounds.push(0);
@@ -1077,11 +1080,19 @@ impl World {
                 let hi = own.iter().map(|p| p[1] as usize + 1).fold(b, usize::max);
                 let w = &mut part.windows[t];
                 w.lo = lo;
+                w.hi = hi;
                 for buf in 0..2 {
                     let (len2, len3) = if d3 { (0, hi - lo) } else { (hi - lo, 0) };
                     w.w2[buf].resize(len2, [0.0; 6]);
                     w.w3[buf].resize(len3, [0.0; 10]);
                 }
+            }
+            for t in 0..threads {
+                let (a, b) = (part.bounds[t], part.bounds[t + 1]);
+                let w = &part.windows;
+                let below = w[..t].iter().map(|w| w.hi).fold(a, usize::max).min(b);
+                let above = w[t + 1..].iter().map(|w| w.lo).fold(b, usize::min).max(a);
+                part.windows[t].export = (below, above);
             }
             part.threads = threads;
             part.builds = self.nl.builds;
@@ -1239,6 +1250,14 @@ impl World {
         if drifts % 2 == 1 {
             std::mem::swap(&mut self.kin2, &mut self.kin2_next);
             std::mem::swap(&mut self.kin3, &mut self.kin3_next);
+        }
+        if threads > 1 && drifts > 0 {
+            // The shared buffer got only the records other blocks read.
+            let part = &mut self.part;
+            for (t, w) in part.windows.iter_mut().enumerate() {
+                let own = part.bounds[t]..part.bounds[t + 1];
+                w.publish(drifts % 2, own, &mut self.kin2, &mut self.kin3);
+            }
         }
         if (g0..g0 + ran).any(|g| matches!(plan.phase(g), Phase::Forces { .. })) {
             self.accel_stale = false;

@@ -174,9 +174,12 @@ fn identical_for_one_and_two_threads() {
         let (one, builds) = run(1);
         let (two, _) = run(2);
         let (three, _) = run(3);
+        // Blocks of ~85 particles, a few rows each: many boundaries and halos.
+        let (seven, _) = run(7);
         assert!(builds > 1, "the test must cross neighbour-list rebuilds");
         assert_eq!(one, two, "{dim:?}");
         assert_eq!(one, three, "{dim:?}");
+        assert_eq!(one, seven, "{dim:?}");
         assert_eq!(one, seq, "{dim:?}");
     }
 }
