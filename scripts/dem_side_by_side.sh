@@ -8,7 +8,9 @@ cargo build --release -p dem-contact --example deposit
 deposit=target/release/examples/deposit
 for r in $(seq 1 "$rounds"); do
   echo "round $r $(date +%T)"
-  bash ../shared/peers/liggghts/run.sh "/tmp/liggghts_round_$r" 2>&1 | grep -E "DENSE \("
+  # A fresh folder each round: the peer's CPU stamps are appended to a log in it.
+  dir=$(mktemp -d /tmp/liggghts_round_XXXX)
+  bash ../shared/peers/liggghts/run.sh "$dir" 2>&1 | grep -E "DENSE \("
   for mode in planar 3d; do
     for threads in 1 2; do
       "$deposit" --"$mode" --threads "$threads" 2>/dev/null | python3 -c \
