@@ -25,8 +25,10 @@
 //! Design (see `docs/dem-contact.md`): particles are arrays of `[f64; 3]`; the neighbour
 //! list is a linked-cell Verlet list with a skin, rebuilt only when a particle has moved
 //! more than half the skin, with particles re-sorted by cell so that pairs come in memory
-//! order; contact forces are computed per pair into a buffer (in parallel), then gathered
-//! per particle in a fixed order, so results are bit-identical for any thread count.
+//! order. In parallel the particles are cut into contiguous blocks, one per thread; a
+//! pair crossing a boundary is computed by both blocks (same inputs, same bits), and each
+//! particle sums its terms in pair order, so results are bit-identical for any thread
+//! count. [`World::advance`] runs many steps in one parallel region.
 //! Planar mode (pseudo-2D beds one particle thick) is a compile-time specialisation: x–y
 //! motion, rotation about z only, 2D arithmetic.
 
@@ -50,7 +52,9 @@ pub enum Par {
     /// On the calling thread.
     #[default]
     Seq,
-    /// On rayon's current thread pool (install a pool to choose the thread count).
+    /// On rayon's current thread pool (install a pool to choose the thread count). The
+    /// DEM's parallel steps take whichever of the pool's threads are free; they never
+    /// wait for a busy one.
     Rayon,
 }
 

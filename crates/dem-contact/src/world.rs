@@ -278,9 +278,9 @@ struct Slot {
 }
 
 /// One parallel region: consecutive sections of a [`Plan`], each split into the blocks
-/// of the partition. Every thread of the pool runs [`Region::work`]: it claims the next
-/// (section, block) from one counter, waits until the previous section is complete,
-/// and runs it. Whoever is there does the work, so a thread that comes late (asleep,
+/// of the partition. The caller and a helper task per other thread of the pool run
+/// [`Region::work`]: each claims the next (section, block) from one counter, waits until
+/// the previous section is complete, and runs it. Whoever is there does the work, so a thread that comes late (asleep,
 /// descheduled or busy elsewhere) delays nothing and nothing waits for a thread that
 /// has not claimed work: no deadlock, whatever else runs on the pool. A section reads
 /// one buffer of packed records and writes the other, which is why one section must be
@@ -1243,7 +1243,16 @@ impl World {
                 },
             ];
             let region = Region::new(fr, kins, blocks, plan, g0, half_skin2);
-            rayon::broadcast(|_| region.work::<D3>());
+            // Helpers for the other threads, the caller working at once: a helper that
+            // starts after the region is over returns at once, and one never taken is
+            // run (and returns) by the caller at the scope's end, so nobody waits for a
+            // sleeping worker to wake (a broadcast would, once per call).
+            rayon::in_place_scope(|scope| {
+                for _ in 1..threads {
+                    scope.spawn(|_| region.work::<D3>());
+                }
+                region.work::<D3>();
+            });
             region.outcome()
         };
         let drifts = (g0..g0 + ran).filter(|&g| plan.phase(g).drifts()).count();
