@@ -262,6 +262,47 @@ fn worlds_advancing_at_once_on_one_pool_neither_wait_nor_differ() {
 }
 
 #[test]
+fn a_non_finite_state_stops_the_run_naming_the_particle() {
+    // A NaN velocity set mid-run must stop `advance` at the next drift, on one thread
+    // and on two, with the same diagnostic, rather than spread through the bed.
+    for integrator in [Integrator::VelocityVerlet, Integrator::Euler] {
+        let run = |par: Par| {
+            let mut w = dense_bed(Dimension::Planar);
+            let s = *w.settings();
+            w = World::try_new(
+                w.particles().clone(),
+                w.walls().to_vec(),
+                s.with_integrator(integrator),
+            )
+            .unwrap();
+            w.advance(50, par).unwrap();
+            let k = (0..w.particles().len())
+                .find(|&k| w.particles().id[k] == 123)
+                .unwrap();
+            w.velocities_mut()[k][0] = f64::NAN;
+            let err = w.advance(50, par).unwrap_err();
+            (err, w.steps())
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let (seq, seq_steps) = run(Par::Seq);
+        let (two, two_steps) = pool.install(|| run(Par::Rayon));
+        match &seq {
+            DemError::NonFinite { id, step, .. } => {
+                assert_eq!(*id, 123, "{seq}");
+                assert_eq!(*step, 51, "{seq}");
+            }
+            other => panic!("{other}"),
+        }
+        assert_eq!(seq, two);
+        assert_eq!(seq_steps, two_steps);
+        assert!(seq.to_string().contains("123"), "{seq}");
+    }
+}
+
+#[test]
 fn invalid_input_is_refused_with_the_field_named() {
     let mut p = Particles::default();
     assert!(matches!(
