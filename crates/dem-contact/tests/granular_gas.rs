@@ -303,6 +303,34 @@ fn a_non_finite_state_stops_the_run_naming_the_particle() {
 }
 
 #[test]
+fn more_threads_than_particles_give_the_same_bits() {
+    // Three spheres in a row, the middle one struck: most of eight blocks are empty.
+    let world = |d| {
+        let mut p = Particles::default();
+        for x in [0.01, 0.0141, 0.0182] {
+            p.push([x, 0.01, 0.002], 0.002, 2700.0).unwrap();
+        }
+        p.vel[0] = [1.0, 0.3, 0.0];
+        let s = WorldSettings::new(ContactLaw::seed(), d).with_gravity([0.0; 3]);
+        World::try_new(p, Wall::boxed([0.0; 3], [0.03, 0.02, 0.004]), s).unwrap()
+    };
+    for d in [Dimension::Planar, Dimension::Spatial] {
+        let mut seq = world(d);
+        seq.advance(3000, Par::Seq).unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(8)
+            .build()
+            .unwrap();
+        let mut par = world(d);
+        pool.install(|| par.advance(3000, Par::Rayon)).unwrap();
+        let p = seq.particles();
+        let third = (0..3).find(|&k| p.id[k] == 2).unwrap();
+        assert!(p.vel[third][0] > 0.1, "the third sphere was struck");
+        assert_eq!(state_hash(&seq), state_hash(&par), "{d:?}");
+    }
+}
+
+#[test]
 fn invalid_input_is_refused_with_the_field_named() {
     let mut p = Particles::default();
     assert!(matches!(
