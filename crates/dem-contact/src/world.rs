@@ -553,6 +553,134 @@ impl Partition {
     }
 }
 
+/// The two buffers of packed records, current and next at a region's start.
+struct Buffers<'a> {
+    k2: &'a mut Records<6>,
+    k2n: &'a mut Records<6>,
+    k3: &'a mut Records<10>,
+    k3n: &'a mut Records<10>,
+}
+
+impl<'a> Buffers<'a> {
+    /// Exclusive access for a section of parity `p` (0: reads the current buffer).
+    fn own(&mut self, p: u64) -> Own<'_> {
+        let (a2, b2) = (self.k2.as_mut_slice(), self.k2n.as_mut_slice());
+        let (a3, b3) = (self.k3.as_mut_slice(), self.k3n.as_mut_slice());
+        if p % 2 == 0 {
+            Own {
+                cur2: a2,
+                cur3: a3,
+                next2: b2,
+                next3: b3,
+            }
+        } else {
+            Own {
+                cur2: b2,
+                cur3: b3,
+                next2: a2,
+                next3: a3,
+            }
+        }
+    }
+
+    /// Shared access for even and odd sections.
+    fn shared(self) -> [Shared<'a>; 2] {
+        let (a2, b2) = (self.k2.as_slice(), self.k2n.as_slice());
+        let (a3, b3) = (self.k3.as_slice(), self.k3n.as_slice());
+        [
+            Shared {
+                cur2: a2,
+                cur3: a3,
+                next2: b2,
+                next3: b3,
+            },
+            Shared {
+                cur2: b2,
+                cur3: b3,
+                next2: a2,
+                next3: a3,
+            },
+        ]
+    }
+}
+
+/// The sections `g0..` of a plan, and the rebuild threshold that may end them early.
+#[derive(Clone, Copy)]
+struct Span {
+    plan: Plan,
+    g0: u64,
+    half_skin2: f64,
+}
+
+/// Where the whole block is cut into the partition's blocks.
+struct Cuts<'a> {
+    bounds: &'a [usize],
+    pair_bounds: &'a [usize],
+    in_bounds: &'a [usize],
+    stride: usize,
+}
+
+/// A region on the calling thread alone: one block, plain loads and stores.
+#[inline(always)]
+fn run_alone<const D3: bool>(
+    fr: &Frame,
+    mut whole: Block,
+    mut bufs: Buffers,
+    span: Span,
+) -> (u64, (f64, usize)) {
+    let sections = span.plan.sections() - span.g0;
+    let (mut ran, mut last) = (0, (0.0, usize::MAX));
+    while ran < sections {
+        let phase = span.plan.phase(span.g0 + ran);
+        last = phase.run::<D3>(fr, &mut whole, &mut bufs.own(ran));
+        ran += 1;
+        if phase.stops(last, span.half_skin2) {
+            break;
+        }
+    }
+    (ran, last)
+}
+
+/// A region on the threads of the current rayon pool (see [`Region`]).
+fn run_shared<const D3: bool>(
+    fr: Frame,
+    whole: Block,
+    windows: &mut [Window],
+    cuts: Cuts,
+    kins: [Shared; 2],
+    span: Span,
+) -> (u64, (f64, usize)) {
+    let threads = cuts.bounds.len() - 1;
+    let mut blocks = Vec::with_capacity(threads);
+    let mut rest = whole;
+    let mut windows = windows.iter_mut();
+    for t in 0..threads {
+        let (head, tail) = rest.split(
+            cuts.bounds[t + 1] - cuts.bounds[t],
+            cuts.pair_bounds[t + 1] - cuts.pair_bounds[t],
+            cuts.in_bounds[t + 1] - cuts.in_bounds[t],
+            cuts.stride,
+        );
+        blocks.push(Mutex::new((
+            head,
+            windows.next().expect("a window per block"),
+        )));
+        rest = tail;
+    }
+    let region = Region::new(fr, kins, blocks, span.plan, span.g0, span.half_skin2);
+    // Helpers for the other threads, the caller working at once: a helper that starts
+    // after the region is over returns at once, and one never taken is run (and
+    // returns) by the caller at the scope's end, so nobody waits for a sleeping worker
+    // to wake (a broadcast would, once per call).
+    rayon::in_place_scope(|scope| {
+        for _ in 1..threads {
+            scope.spawn(|_| region.work::<D3>());
+        }
+        region.work::<D3>();
+    });
+    region.outcome()
+}
+
 /// Walls are tracked per particle in a 64-bit mask.
 const MAX_WALLS: usize = 64;
 
@@ -1134,24 +1262,8 @@ impl World {
             Par::Rayon => rayon::current_num_threads().max(1),
         };
         self.partition(threads);
-        let n = self.p.len();
+        self.size_buffers::<D3>();
         let stride = self.walls.len().max(1);
-        self.accel.resize(n, [0.0; 3]);
-        self.alpha.resize(n, [0.0; 3]);
-        // The pair sums start clean: `finish` zeroes what it reads.
-        if self.sum_f.len() != n {
-            self.sum_f.clear();
-            self.sum_f.resize(n, [0.0; 3]);
-        }
-        if D3 && self.sum_t.len() != n {
-            self.sum_t.clear();
-            self.sum_t.resize(n, [0.0; 3]);
-        }
-        if D3 {
-            self.kin3_next.resize(n);
-        } else {
-            self.kin2_next.resize(n);
-        }
         let Particles {
             pos,
             vel,
@@ -1178,7 +1290,7 @@ impl World {
             at_build: &self.nl.pos_at_build,
         };
         let part = &mut self.part;
-        let mut rest = Block {
+        let whole = Block {
             base: 0,
             pair_base: 0,
             incoming: &part.incoming,
@@ -1195,88 +1307,55 @@ impl World {
             sum_t: if D3 { &mut self.sum_t } else { &mut [] },
             wall_hist: &mut self.wall_hist,
         };
-        let half_skin2 = 0.25 * self.nl.skin.powi(2);
-        let sections = plan.sections() - g0;
-        let (k2, k2n) = (&mut self.kin2, &mut self.kin2_next);
-        let (k3, k3n) = (&mut self.kin3, &mut self.kin3_next);
-        let (ran, last) = if threads == 1 {
-            let mut last = (0.0, usize::MAX);
-            let mut ran = 0;
-            while ran < sections {
-                let phase = plan.phase(g0 + ran);
-                let (a2, b2) = (k2.as_mut_slice(), k2n.as_mut_slice());
-                let (a3, b3) = (k3.as_mut_slice(), k3n.as_mut_slice());
-                let mut kin = if ran % 2 == 0 {
-                    Own {
-                        cur2: a2,
-                        cur3: a3,
-                        next2: b2,
-                        next3: b3,
-                    }
-                } else {
-                    Own {
-                        cur2: b2,
-                        cur3: b3,
-                        next2: a2,
-                        next3: a3,
-                    }
-                };
-                last = phase.run::<D3>(&fr, &mut rest, &mut kin);
-                ran += 1;
-                if phase.stops(last, half_skin2) {
-                    break;
-                }
-            }
-            (ran, last)
-        } else {
-            let mut blocks = Vec::with_capacity(threads);
-            let mut windows = part.windows.iter_mut();
-            for t in 0..threads - 1 {
-                let (head, tail) = rest.split(
-                    part.bounds[t + 1] - part.bounds[t],
-                    part.pair_bounds[t + 1] - part.pair_bounds[t],
-                    part.in_bounds[t + 1] - part.in_bounds[t],
-                    stride,
-                );
-                blocks.push(Mutex::new((
-                    head,
-                    windows.next().expect("a window per block"),
-                )));
-                rest = tail;
-            }
-            blocks.push(Mutex::new((
-                rest,
-                windows.next().expect("a window per block"),
-            )));
-            let (a2, b2) = (k2.as_slice(), k2n.as_slice());
-            let (a3, b3) = (k3.as_slice(), k3n.as_slice());
-            let kins = [
-                Shared {
-                    cur2: a2,
-                    cur3: a3,
-                    next2: b2,
-                    next3: b3,
-                },
-                Shared {
-                    cur2: b2,
-                    cur3: b3,
-                    next2: a2,
-                    next3: a3,
-                },
-            ];
-            let region = Region::new(fr, kins, blocks, plan, g0, half_skin2);
-            // Helpers for the other threads, the caller working at once: a helper that
-            // starts after the region is over returns at once, and one never taken is
-            // run (and returns) by the caller at the scope's end, so nobody waits for a
-            // sleeping worker to wake (a broadcast would, once per call).
-            rayon::in_place_scope(|scope| {
-                for _ in 1..threads {
-                    scope.spawn(|_| region.work::<D3>());
-                }
-                region.work::<D3>();
-            });
-            region.outcome()
+        let bufs = Buffers {
+            k2: &mut self.kin2,
+            k2n: &mut self.kin2_next,
+            k3: &mut self.kin3,
+            k3n: &mut self.kin3_next,
         };
+        let span = Span {
+            plan,
+            g0,
+            half_skin2: 0.25 * self.nl.skin.powi(2),
+        };
+        let (ran, last) = if threads == 1 {
+            run_alone::<D3>(&fr, whole, bufs, span)
+        } else {
+            let cuts = Cuts {
+                bounds: &part.bounds,
+                pair_bounds: &part.pair_bounds,
+                in_bounds: &part.in_bounds,
+                stride,
+            };
+            run_shared::<D3>(fr, whole, &mut part.windows, cuts, bufs.shared(), span)
+        };
+        self.close_region(plan, g0, ran, threads);
+        (ran, last)
+    }
+
+    /// Buffers a region writes, at the particle count.
+    fn size_buffers<const D3: bool>(&mut self) {
+        let n = self.p.len();
+        self.accel.resize(n, [0.0; 3]);
+        self.alpha.resize(n, [0.0; 3]);
+        // The pair sums start clean: `finish` zeroes what it reads.
+        if self.sum_f.len() != n {
+            self.sum_f.clear();
+            self.sum_f.resize(n, [0.0; 3]);
+        }
+        if D3 && self.sum_t.len() != n {
+            self.sum_t.clear();
+            self.sum_t.resize(n, [0.0; 3]);
+        }
+        if D3 {
+            self.kin3_next.resize(n);
+        } else {
+            self.kin2_next.resize(n);
+        }
+    }
+
+    /// After `ran` sections from `g0`: the current records in `kin2`/`kin3`, complete.
+    fn close_region(&mut self, plan: Plan, g0: u64, ran: u64, threads: usize) {
         let drifts = (g0..g0 + ran).filter(|&g| plan.phase(g).drifts()).count();
         if drifts % 2 == 1 {
             std::mem::swap(&mut self.kin2, &mut self.kin2_next);
@@ -1293,7 +1372,6 @@ impl World {
         if (g0..g0 + ran).any(|g| matches!(plan.phase(g), Phase::Forces { .. })) {
             self.accel_stale = false;
         }
-        (ran, last)
     }
 }
 
