@@ -151,10 +151,12 @@ impl Window {
         to3: &mut Records<10>,
     ) {
         let lo = self.lo;
-        for i in own {
-            if self.w2[p].is_empty() {
+        if self.w2[p].is_empty() {
+            for i in own {
                 own_set(&mut to3.0[i], self.w3[p][i - lo]);
-            } else {
+            }
+        } else {
+            for i in own {
                 own_set(&mut to2.0[i], self.w2[p][i - lo]);
             }
         }
@@ -172,10 +174,12 @@ impl Window {
             [lo..own.start, own.end..hi]
         };
         for r in ranges {
-            for i in r {
-                if w2.is_empty() {
+            if w2.is_empty() {
+                for i in r {
                     w3[i - lo] = shared_get(&from.cur3[i]);
-                } else {
+                }
+            } else {
+                for i in r {
                     w2[i - lo] = shared_get(&from.cur2[i]);
                 }
             }

@@ -959,20 +959,10 @@ impl World {
     #[must_use]
     pub fn elastic_energy(&self) -> f64 {
         let p = &self.p;
-        let dk = if self.settings.dimension == Dimension::Spatial {
-            3
-        } else {
-            2
-        };
         let mut e = 0.0;
         for &[i, j] in &self.nl.pairs {
             let (i, j) = (i as usize, j as usize);
-            let mut d2 = 0.0;
-            for k in 0..dk {
-                let d = p.pos[j][k] - p.pos[i][k];
-                d2 += d * d;
-            }
-            let delta = p.radius[i] + p.radius[j] - d2.sqrt();
+            let delta = self.pair_overlap(i, j);
             if delta > 0.0 {
                 let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
                 e += self.model.normal_energy(delta, r_eff);
@@ -989,6 +979,23 @@ impl World {
         e
     }
 
+    /// Overlap `R_i + R_j − |x_j − x_i|` of particles `i` and `j` (m; negative apart),
+    /// in the plane for planar mode.
+    fn pair_overlap(&self, i: usize, j: usize) -> f64 {
+        let p = &self.p;
+        let dk = if self.settings.dimension == Dimension::Spatial {
+            3
+        } else {
+            2
+        };
+        let mut d2 = 0.0;
+        for k in 0..dk {
+            let d = p.pos[j][k] - p.pos[i][k];
+            d2 += d * d;
+        }
+        p.radius[i] + p.radius[j] - d2.sqrt()
+    }
+
     /// Elastic energy stored in the tangential springs of all contacts, walls included
     /// (J): `k_t |s|²/2` with `s` the contact's tangential history and `k_t` its
     /// stiffness at the current overlap (Hertz–Mindlin: `k_t0 √δ`). With friction, a
@@ -997,24 +1004,13 @@ impl World {
     #[must_use]
     pub fn tangential_energy(&self) -> f64 {
         let p = &self.p;
-        let dk = if self.settings.dimension == Dimension::Spatial {
-            3
-        } else {
-            2
-        };
         let spring = |coef: &[f64; 4], delta: f64, h: &[f64; 3]| {
             let k_t = self.model.respond(coef, delta, 0.0).k_t;
             0.5 * k_t * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
         };
         let mut e = 0.0;
         for ((&[i, j], coef), h) in self.nl.pairs.iter().zip(&self.nl.coef).zip(&self.nl.hist) {
-            let (i, j) = (i as usize, j as usize);
-            let mut d2 = 0.0;
-            for k in 0..dk {
-                let d = p.pos[j][k] - p.pos[i][k];
-                d2 += d * d;
-            }
-            let delta = p.radius[i] + p.radius[j] - d2.sqrt();
+            let delta = self.pair_overlap(i as usize, j as usize);
             if delta > 0.0 {
                 e += spring(coef, delta, h);
             }

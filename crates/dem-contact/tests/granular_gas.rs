@@ -134,6 +134,10 @@ fn state_hash(w: &World) -> u64 {
 }
 
 fn dense_bed(dim: Dimension) -> World {
+    dense_bed_with(dim, Integrator::VelocityVerlet)
+}
+
+fn dense_bed_with(dim: Dimension, integrator: Integrator) -> World {
     // 600 spheres settling under gravity into a 6 cm wide bed: many lasting contacts.
     let mut rng = Rng(7);
     let mut p = Particles::default();
@@ -144,7 +148,7 @@ fn dense_bed(dim: Dimension) -> World {
             p.push([x, y, 0.002], 0.0019, 2700.0).unwrap();
         }
     }
-    let settings = WorldSettings::new(ContactLaw::seed(), dim);
+    let settings = WorldSettings::new(ContactLaw::seed(), dim).with_integrator(integrator);
     World::try_new(p, Wall::boxed([0.0; 3], [0.061, 0.3, 0.004]), settings).unwrap()
 }
 
@@ -191,17 +195,7 @@ fn advance_is_repeated_steps_bit_for_bit() {
     // count, and across neighbour rebuilds.
     for dim in [Dimension::Planar, Dimension::Spatial] {
         for integrator in [Integrator::VelocityVerlet, Integrator::Euler] {
-            let bed = || {
-                let mut w = dense_bed(dim);
-                let s = *w.settings();
-                w = World::try_new(
-                    w.particles().clone(),
-                    w.walls().to_vec(),
-                    s.with_integrator(integrator),
-                )
-                .unwrap();
-                w
-            };
+            let bed = || dense_bed_with(dim, integrator);
             let mut stepped = bed();
             for _ in 0..700 {
                 stepped.step(Par::Seq).unwrap();
@@ -267,14 +261,7 @@ fn a_non_finite_state_stops_the_run_naming_the_particle() {
     // and on two, with the same diagnostic, rather than spread through the bed.
     for integrator in [Integrator::VelocityVerlet, Integrator::Euler] {
         let run = |par: Par| {
-            let mut w = dense_bed(Dimension::Planar);
-            let s = *w.settings();
-            w = World::try_new(
-                w.particles().clone(),
-                w.walls().to_vec(),
-                s.with_integrator(integrator),
-            )
-            .unwrap();
+            let mut w = dense_bed_with(Dimension::Planar, integrator);
             w.advance(50, par).unwrap();
             let k = (0..w.particles().len())
                 .find(|&k| w.particles().id[k] == 123)
