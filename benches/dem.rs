@@ -9,8 +9,9 @@
 //! ```
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use fluidbed::dem::bed::{Lattice, settle};
+use fluidbed::dem::bed::Lattice;
 use fluidbed::dem::{ContactLaw, Dimension, Par, Wall, World, WorldSettings};
+use fluidbed::sim::bed::settle;
 
 fn settled(dim: Dimension) -> World {
     let p = Lattice::seed_bed().build().unwrap();

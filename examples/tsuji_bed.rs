@@ -9,14 +9,17 @@
 //! cargo run --release --example tsuji_bed -- --t-end 5 --out runs/tsuji
 //! ```
 //! Each model's run goes to `OUT/<model>/` (pressure_drop.csv, diagnostics.csv,
-//! summary.json). The three runs go concurrently, one thread each.
+//! summary.json, ...), replacing that folder's previous run. The three runs go
+//! concurrently, one thread each.
 
 use fluidbed::drag::DragModel;
-use fluidbed::sim::{Scene, prepared_bed, run_scene};
-use std::path::PathBuf;
+use fluidbed::sim::io::Summary;
+use fluidbed::sim::{PackedBed, Par, Scene, prepared_bed, run_scene};
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-fn main() {
+/// `--full`, `--t-end S`, `--out DIR`.
+fn parse_args() -> (f64, PathBuf) {
     let args: Vec<String> = std::env::args().collect();
     let value = |name: &str| {
         args.iter()
@@ -35,6 +38,115 @@ fn main() {
         })
     };
     let out = PathBuf::from(value("--out").unwrap_or_else(|| "runs/tsuji_bed".into()));
+    (t_end, out)
+}
+
+type Outcome = Result<Summary, fluidbed::sim::SimError>;
+
+/// Runs one drag model from `bed` into `dir`, with a progress bar (or plain lines).
+fn run_model(
+    scene: &Scene,
+    model: DragModel,
+    bed: &PackedBed,
+    dir: &Path,
+    bars: Option<&indicatif::MultiProgress>,
+) -> Outcome {
+    let mut sc = scene.clone();
+    sc.coupling.drag = model;
+    let t_end = sc.time.t_end;
+    let style = indicatif::ProgressStyle::with_template("{prefix:>10} {bar:28} {msg} | ETA {eta}")
+        .expect("a valid template");
+    let bar = bars.map(|m| {
+        let b = m.add(indicatif::ProgressBar::new(1000));
+        b.set_style(style);
+        b.set_prefix(model.to_string());
+        b
+    });
+    let mut next_report = 0.5;
+    let start = std::time::Instant::now();
+    // The main job's own folder: each run replaces the last one's files.
+    let r = fluidbed::sim::layout::prepare_out_dir(dir, true).and_then(|()| {
+        run_scene(&sc, bed.clone(), Some(dir), Par::Seq, |d, sim| {
+            let speed = d.t / start.elapsed().as_secs_f64().max(1e-9);
+            match &bar {
+                Some(b) if sim.steps() % 200 == 0 => {
+                    b.set_position((1000.0 * d.t / t_end) as u64);
+                    b.set_message(format!(
+                        "t = {:.2} s, dp = {:.0} Pa, {speed:.1e} bed s/wall s",
+                        d.t, d.dp
+                    ));
+                }
+                None if d.t >= next_report => {
+                    eprintln!(
+                        "  {model}: t = {:.1} s, dp = {:.0} Pa, {speed:.1e} bed s/wall s",
+                        d.t, d.dp
+                    );
+                    next_report += 0.5;
+                }
+                _ => {}
+            }
+        })
+    });
+    if let Some(b) = bar {
+        b.finish();
+    }
+    r
+}
+
+/// The three models' statistics beside the seed's Table 5; whether any failed.
+fn print_table(scene: &Scene, mut results: Vec<(DragModel, Outcome)>, out: &Path) -> bool {
+    let seed = |m: DragModel| match m {
+        DragModel::Gidaspow => (2.51, 2.45),
+        DragModel::DiFelice => (2.54, 2.90),
+        _ => (2.53, 2.80),
+    };
+    println!(
+        "\nSeed's Tsuji bed, {} s of bed time (statistics after {} s)",
+        scene.time.t_end, scene.time.t_startup
+    );
+    println!(
+        "{:<10} {:>10} {:>10} {:>9} {:>10} {:>12} {:>10}",
+        "model", "dp mean", "dp std", "f", "seed dp", "seed f", "wall"
+    );
+    println!(
+        "{:<10} {:>10} {:>10} {:>9} {:>10} {:>12} {:>10}",
+        "", "(kPa)", "(kPa)", "(Hz)", "(kPa)", "(Hz)", "(s)"
+    );
+    results.sort_by_key(|(m, _)| DragModel::SEED.iter().position(|x| x == m));
+    let mut failed = false;
+    for (m, r) in results {
+        match r {
+            Ok(s) => {
+                let (sdp, sf) = seed(m);
+                println!(
+                    "{:<10} {:>10.3} {:>10.3} {:>9} {:>10.2} {:>12.2} {:>10.0}",
+                    m.to_string(),
+                    s.dp_mean_pa / 1e3,
+                    s.dp_std_pa / 1e3,
+                    s.frequency_hz.map_or("none".into(), |f| format!("{f:.2}")),
+                    sdp,
+                    sf,
+                    s.wall_seconds
+                );
+                if s.frequency_hz.is_none() {
+                    println!("{:<10} frequency: {}", "", s.frequency_note);
+                }
+            }
+            Err(e) => {
+                failed = true;
+                println!("{m:<10} failed: {e}");
+            }
+        }
+    }
+    println!(
+        "bed weight over the cross-section: 3.55 kPa; outputs in {}",
+        out.display()
+    );
+    failed
+}
+
+fn main() {
+    let (t_end, out) = parse_args();
     let mut scene = Scene::default();
     scene.time.t_end = t_end;
     if let Err(e) = scene.validate() {
@@ -42,8 +154,8 @@ fn main() {
         std::process::exit(2);
     }
     let started = std::time::Instant::now();
-    let (bed, fresh) = prepared_bed(&scene, &PathBuf::from("runs/beds"), fluidbed::dem::Par::Seq)
-        .unwrap_or_else(|e| {
+    let (bed, fresh) =
+        prepared_bed(&scene, &PathBuf::from("runs/beds"), Par::Seq).unwrap_or_else(|e| {
             eprintln!("error: bed preparation: {e}");
             std::process::exit(1)
         });
@@ -69,8 +181,6 @@ fn main() {
             .is_terminal()
             .then(indicatif::MultiProgress::new)
     };
-    let style = indicatif::ProgressStyle::with_template("{prefix:>10} {bar:28} {msg} | ETA {eta}")
-        .expect("a valid template");
     std::thread::scope(|s| {
         for _ in 0..threads {
             s.spawn(|| {
@@ -78,97 +188,14 @@ fn main() {
                     // Take the next model and release the queue before running it.
                     let next = queue.lock().unwrap().pop();
                     let Some(model) = next else { break };
-                    let mut sc = scene.clone();
-                    sc.coupling.drag = model;
                     let dir = out.join(model.to_string());
-                    let bar = bars.as_ref().map(|m| {
-                        let b = m.add(indicatif::ProgressBar::new(1000));
-                        b.set_style(style.clone());
-                        b.set_prefix(model.to_string());
-                        b
-                    });
-                    let mut next_report = 0.5;
-                    let start = std::time::Instant::now();
-                    let r = run_scene(
-                        &sc,
-                        bed.clone(),
-                        Some(&dir),
-                        fluidbed::dem::Par::Seq,
-                        |d, sim| {
-                            let speed = d.t / start.elapsed().as_secs_f64().max(1e-9);
-                            match &bar {
-                                Some(b) if sim.steps() % 200 == 0 => {
-                                    b.set_position((1000.0 * d.t / t_end) as u64);
-                                    b.set_message(format!(
-                                        "t = {:.2} s, dp = {:.0} Pa, {speed:.1e} bed s/wall s",
-                                        d.t, d.dp
-                                    ));
-                                }
-                                None if d.t >= next_report => {
-                                    eprintln!(
-                                        "  {model}: t = {:.1} s, dp = {:.0} Pa, {speed:.1e} bed s/wall s",
-                                        d.t, d.dp
-                                    );
-                                    next_report += 0.5;
-                                }
-                                _ => {}
-                            }
-                        },
-                    );
-                    if let Some(b) = bar {
-                        b.finish();
-                    }
+                    let r = run_model(&scene, model, &bed, &dir, bars.as_ref());
                     results.lock().unwrap().push((model, r));
                 }
             });
         }
     });
-    let seed = |m: DragModel| match m {
-        DragModel::Gidaspow => (2.51, 2.45),
-        DragModel::DiFelice => (2.54, 2.90),
-        _ => (2.53, 2.80),
-    };
-    println!(
-        "\nSeed's Tsuji bed, {t_end} s of bed time (statistics after {} s)",
-        scene.time.t_startup
-    );
-    println!(
-        "{:<10} {:>10} {:>10} {:>9} {:>10} {:>12} {:>10}",
-        "model", "dp mean", "dp std", "f", "seed dp", "seed f", "wall"
-    );
-    println!(
-        "{:<10} {:>10} {:>10} {:>9} {:>10} {:>12} {:>10}",
-        "", "(kPa)", "(kPa)", "(Hz)", "(kPa)", "(Hz)", "(s)"
-    );
-    let mut results = results.into_inner().unwrap();
-    results.sort_by_key(|(m, _)| DragModel::SEED.iter().position(|x| x == m));
-    let mut failed = false;
-    for (m, r) in results {
-        match r {
-            Ok(s) => {
-                let (sdp, sf) = seed(m);
-                println!(
-                    "{:<10} {:>10.3} {:>10.3} {:>9} {:>10.2} {:>12.2} {:>10.0}",
-                    m.to_string(),
-                    s.dp_mean_pa / 1e3,
-                    s.dp_std_pa / 1e3,
-                    s.frequency_hz.map_or("-".into(), |f| format!("{f:.2}")),
-                    sdp,
-                    sf,
-                    s.wall_seconds
-                );
-            }
-            Err(e) => {
-                failed = true;
-                println!("{m:<10} failed: {e}");
-            }
-        }
-    }
-    println!(
-        "bed weight over the cross-section: 3.55 kPa; outputs in {}",
-        out.display()
-    );
-    if failed {
+    if print_table(&scene, results.into_inner().unwrap(), &out) {
         std::process::exit(1);
     }
 }

@@ -14,7 +14,7 @@ if ! bash "$peer" --ensure; then
   echo "dem_side_by_side: skipped, LIGGGHTS is not available (see above)."
   exit 0
 fi
-cargo build --release -p dem-contact --example deposit
+cargo build --release --example deposit
 deposit=target/release/examples/deposit
 for r in $(seq 1 "$rounds"); do
   echo "round $r $(date +%T)"

@@ -68,22 +68,23 @@ fn out_of_range_porosity_names_the_option() {
     assert!(err.contains("--eps-g") && err.contains("1.2") && err.contains("(0, 1]"));
 }
 
-/// A tiny scene: 300 of the seed's particles in a 6 cm bed, a jet, 0.05 s.
+/// A tiny scene (tests/data/tiny.toml): 300 of the seed's particles in a 6 cm bed, a
+/// jet, 0.05 s.
 fn tiny_scene() -> String {
-    let o = fluidbed(&["scene"]);
-    assert!(o.status.success());
-    let text = String::from_utf8(o.stdout).unwrap();
-    text.replace("width = 0.15", "width = 0.06")
-        .replace("height = 0.9", "height = 0.3")
-        .replace("nx = 15", "nx = 6")
-        .replace("ny = 45", "ny = 15")
-        .replace("nx = 30", "nx = 12")
-        .replace("ny = 80", "ny = 25")
-        .replace("x_min = 0.07", "x_min = 0.025")
-        .replace("x_max = 0.08", "x_max = 0.035")
-        .replace("t_end = 3.0", "t_end = 0.05")
-        .replace("t_startup = 0.4", "t_startup = 0.01")
-        .replace("t_min = 0.2", "t_min = 0.15")
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/tiny.toml"))
+        .expect("the test scene")
+}
+
+/// A fresh temporary folder for one test.
+fn temp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("fluidbed-cli-{name}-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 #[test]
@@ -149,10 +150,24 @@ fn run_writes_every_output_and_report_reads_it() {
     let o = fluidbed(&args);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
-    let r = fluidbed(&["report", out.to_str().unwrap(), "--t-startup", "0.01"]);
+    // The report uses the run's own statistics window (time.t_startup = 0.01 s).
+    let r = fluidbed(&["report", out.to_str().unwrap()]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let rep: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
     assert_eq!(rep["rows"].as_u64(), Some(5000));
+    assert_eq!(rep["t_startup"].as_f64(), Some(0.01));
+    assert!(rep["frequency_resolution_hz"].as_f64().unwrap() > 40.0);
+    assert!(
+        rep["frequency_note"].as_str().unwrap().contains("periods")
+            || rep["frequency_hz"].is_null()
+    );
+    assert!(
+        summary["bed_source"]
+            .as_str()
+            .unwrap()
+            .starts_with("prepared "),
+        "{summary}"
+    );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("mean dp") && md.contains("gidaspow"), "{md}");
     for png in [
@@ -177,7 +192,7 @@ fn run_writes_every_output_and_report_reads_it() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("v1, this build reads fluidbed-checkpoint v2"),
+        err.contains("v1, this build reads fluidbed-checkpoint v3"),
         "{err}"
     );
     std::fs::remove_dir_all(&dir).ok();
@@ -226,11 +241,7 @@ fn a_killed_run_resumes_bit_for_bit() {
     let dir = std::env::temp_dir().join(format!("fluidbed-cli-kill-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let scene = dir.join("tiny.toml");
-    let text = tiny_scene()
-        .replace("t_end = 0.05", "t_end = 0.25")
-        .replace("checkpoint_every = 0.1", "checkpoint_every = 0.01")
-        .replace("vtk_every = 0.05", "vtk_every = 0.02");
-    std::fs::write(&scene, text).unwrap();
+    std::fs::write(&scene, tiny_scene()).unwrap();
     let beds = dir.join("beds");
     let args = |out: &std::path::Path| -> Vec<String> {
         let (scene, out, beds) = (scene.to_str(), out.to_str(), beds.to_str());
@@ -242,6 +253,12 @@ fn a_killed_run_resumes_bit_for_bit() {
             "--beds",
             beds.unwrap(),
             "--quiet",
+            "--set",
+            "time.t_end=0.25",
+            "--set",
+            "output.checkpoint_every=0.01",
+            "--set",
+            "output.vtk_every=0.02",
         ]
         .map(String::from)
         .to_vec()
@@ -336,4 +353,377 @@ fn kill_after_checkpoints(args: &[String], ck: &std::path::Path, n: usize, ms: u
     std::thread::sleep(std::time::Duration::from_millis(ms));
     child.kill().unwrap();
     child.wait().unwrap();
+}
+
+/// Runs the tiny scene into `out` with extra arguments; asserts it succeeded.
+fn run_tiny(dir: &std::path::Path, out: &std::path::Path, extra: &[&str]) {
+    let scene = dir.join("tiny.toml");
+    std::fs::write(&scene, tiny_scene()).unwrap();
+    let beds = dir.join("beds");
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--beds",
+        beds.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    let o = fluidbed(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// Every file of a folder, by name, with its bytes.
+fn snapshot_of(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .map(|p| (p.display().to_string(), std::fs::read(&p).unwrap()))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_checkpoint_of_another_run_or_a_damaged_one_is_refused_and_nothing_changes() {
+    let dir = temp("mismatch");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    run_tiny(&dir, &a, &[]);
+    run_tiny(&dir, &b, &["--drag", "ehkl", "--set", "time.t_end=0.03"]);
+    // b with a's checkpoint: refused, b's files byte for byte as they were.
+    std::fs::copy(a.join("checkpoint.bin"), b.join("checkpoint.bin")).unwrap();
+    let before = snapshot_of(&b);
+    let o = fluidbed(&["run", "--resume", b.to_str().unwrap(), "--t-end", "0.06"]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("another run") && err.contains("coupling.drag.model"),
+        "{err}"
+    );
+    assert_eq!(
+        snapshot_of(&b),
+        before,
+        "a refused resume changed the folder"
+    );
+    // A checkpoint whose CSV files were cut shorter than it recorded: refused too.
+    let c = dir.join("c");
+    run_tiny(&dir, &c, &[]);
+    let dp = c.join("pressure_drop.csv");
+    let text = std::fs::read_to_string(&dp).unwrap();
+    let keep: Vec<&str> = text.lines().take(1000).collect();
+    std::fs::write(&dp, keep.join("\n") + "\n").unwrap();
+    let before = snapshot_of(&c);
+    let o = fluidbed(&["run", "--resume", c.to_str().unwrap(), "--t-end", "0.06"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("pressure_drop.csv"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(snapshot_of(&c), before);
+    // Single-bit flips anywhere in a's checkpoint are refused as damaged (or, in the
+    // header, as another format), never resumed.
+    let ck = std::fs::read(a.join("checkpoint.bin")).unwrap();
+    for offset in [40, ck.len() / 3, ck.len() / 2, ck.len() - 9, ck.len() - 1] {
+        let mut bad = ck.clone();
+        bad[offset] ^= 0x10;
+        std::fs::write(a.join("checkpoint.bin"), &bad).unwrap();
+        let o = fluidbed(&["run", "--resume", a.to_str().unwrap(), "--t-end", "0.06"]);
+        assert!(!o.status.success(), "a flip at byte {offset} resumed");
+        let err = stderr(&o);
+        assert!(err.contains("checkpoint.bin"), "{err}");
+        assert_eq!(err.matches("error:").count(), 1, "printed once: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_folder_holding_any_run_file_is_not_overwritten_and_a_file_is_not_a_folder() {
+    let dir = temp("holds");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("pressure_drop.csv"), "t,dp\n0.000010,1\n").unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let scene = dir.join("tiny.toml");
+    std::fs::write(&scene, tiny_scene()).unwrap();
+    let o = fluidbed(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("already holds a run (pressure_drop.csv)"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("pressure_drop.csv")).unwrap(),
+        "t,dp\n0.000010,1\n"
+    );
+    // With --force only the run's files go; the user's file stays.
+    run_tiny(&dir, &out, &["--force"]);
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    let o = fluidbed(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        scene.to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("is a file"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_input_is_refused_with_the_key_and_never_panics() {
+    let dir = temp("badin");
+    let scene = dir.join("tiny.toml");
+    std::fs::write(&scene, tiny_scene()).unwrap();
+    let out = dir.join("out");
+    let s = scene.to_str().unwrap();
+    let o_ = out.to_str().unwrap();
+    let refused = |args: &[&str], want: &[&str]| {
+        let o = fluidbed(args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        for w in want {
+            assert!(err.contains(w), "{args:?}: '{w}' not in {err}");
+        }
+        assert!(!out.join("checkpoint.bin").exists(), "{args:?} wrote a run");
+    };
+    refused(
+        &[
+            "run",
+            s,
+            "--out",
+            o_,
+            "--set",
+            "dem.steps_per_collision=inf",
+        ],
+        &["dem.steps_per_collision", "inf"],
+    );
+    refused(
+        &[
+            "run",
+            s,
+            "--out",
+            o_,
+            "--set",
+            "dem.steps_per_collision=1e30",
+        ],
+        &["dem.steps_per_collision", "1000"],
+    );
+    refused(&["run", s, "--out", o_, "--t-end", "inf"], &["time.t_end"]);
+    refused(
+        &["run", s, "--out", o_, "--set", "time.fluid_dt=1e-20"],
+        &["time.fluid_dt"],
+    );
+    refused(
+        &["run", s, "--out", o_, "--threads", "1000"],
+        &["--threads", "1000"],
+    );
+    // The seed's bed with a stiff spring: days of preparation and run, refused before
+    // they start (the tiny bed's few hours are announced by the estimate instead).
+    refused(
+        &["run", "--out", o_, "--kn", "1e12"],
+        &["wall time", "--force"],
+    );
+    refused(
+        &["run", s, "--out", o_, "--set", "output.vtk_every=1e-9"],
+        &["output.vtk_every"],
+    );
+    refused(
+        &["run", s, "--out", o_, "--set", "gas.viscosity=inf"],
+        &["gas.viscosity", "inf"],
+    );
+    refused(
+        &["run", s, "--out", o_, "--set", "particles.nx=4294967296"],
+        &["particles.nx", "4294967296"],
+    );
+    refused(
+        &["run", s, "--out", o_, "--set", "nonsense.key=1"],
+        &["nonsense.key", "contact.k_n"],
+    );
+    refused(
+        &["run", s, "--out", o_, "--t-end", "0.005"],
+        &["time.t_end", "t_startup", "--t-startup"],
+    );
+    refused(
+        &["run", s, "--out", o_, "--set", "inlets.0.velocity=1e300"],
+        &["inlets.velocity"],
+    );
+    // Two overlapping inlets.
+    let two = tiny_scene() + "\n[[inlets]]\nx_min = 0.02\nx_max = 0.04\nvelocity = 10.0\n";
+    let p2 = dir.join("two.toml");
+    std::fs::write(&p2, two).unwrap();
+    refused(
+        &["run", p2.to_str().unwrap(), "--out", o_],
+        &["inlets", "share"],
+    );
+    // A bed file with a header and no rows.
+    let empty = dir.join("empty.csv");
+    std::fs::write(&empty, "id,x,y,z,vx,vy,vz,wx,wy,wz,radius\n").unwrap();
+    refused(
+        &["run", s, "--out", o_, "--bed", empty.to_str().unwrap()],
+        &["no particles"],
+    );
+    // A 10 MB line is not echoed back whole.
+    let long = dir.join("long.toml");
+    std::fs::write(
+        &long,
+        format!(
+            "{}\n[bed]\nwidth = {}\n",
+            tiny_scene(),
+            "9".repeat(10_000_000)
+        ),
+    )
+    .unwrap();
+    let o = fluidbed(&["run", long.to_str().unwrap(), "--out", o_]);
+    assert!(
+        !o.status.success() && o.stderr.len() < 5000,
+        "{} bytes of error",
+        o.stderr.len()
+    );
+    // Options a command does not use are errors, not silently ignored.
+    for opt in [
+        ["--bed", "x.csv"],
+        ["--drag", "ehkl"],
+        ["--t-end", "1"],
+        ["--porosity", "centre-count"],
+    ] {
+        let o = fluidbed(&["prepare", s, opt[0], opt[1]]);
+        assert_eq!(o.status.code(), Some(2), "prepare {opt:?}: {}", stderr(&o));
+    }
+    // A drag table of 40e9 rows is refused at once.
+    let o = fluidbed(&[
+        "drag",
+        "--models",
+        "gidaspow,ehkl,di-felice,ergun,wen-yu,beetstra,tenneti,gidaspow-blend",
+        "--eps-g",
+        "0.4:1.0:0.000012",
+        "--slip",
+        "0:10:0.0001",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("rows"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn report_refuses_nan_rows_and_a_window_outside_the_run() {
+    let dir = temp("report-bad");
+    std::fs::write(
+        dir.join("pressure_drop.csv"),
+        "t,dp\n0.00001,1\n0.00002,NaN\n0.00003,2\n",
+    )
+    .unwrap();
+    let d = dir.to_str().unwrap();
+    let o = fluidbed(&["report", d]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("line 3"), "{}", stderr(&o));
+    let rows: String = (1..=2000)
+        .map(|k| format!("{:.6},{}\n", k as f64 * 1e-5, 1000.0))
+        .collect();
+    std::fs::write(dir.join("pressure_drop.csv"), format!("t,dp\n{rows}")).unwrap();
+    for t in ["NaN", "5", "-1"] {
+        let o = fluidbed(&["report", d, &format!("--t-startup={t}")]);
+        assert_eq!(o.status.code(), Some(1), "{t}");
+        assert!(stderr(&o).contains("--t-startup"), "{}", stderr(&o));
+    }
+    // A flat series has no dominant frequency.
+    let o = fluidbed(&["report", d, "--t-startup", "0"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rep: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(rep["frequency_hz"].is_null(), "{rep}");
+    assert!(
+        rep["frequency_note"].as_str().unwrap().contains("flat"),
+        "{rep}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_run_killed_before_its_first_checkpoint_or_during_a_checkpoint_write_resumes_bit_for_bit() {
+    let dir = temp("kill2");
+    let scene = dir.join("tiny.toml");
+    std::fs::write(&scene, tiny_scene()).unwrap();
+    let beds = dir.join("beds");
+    let args = |out: &std::path::Path| -> Vec<String> {
+        [
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--beds",
+            beds.to_str().unwrap(),
+            "--quiet",
+            "--set",
+            "time.t_end=0.1",
+            "--set",
+            "output.checkpoint_every=0.02",
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let whole = dir.join("whole");
+    let o = Command::new(env!("CARGO_BIN_EXE_fluidbed"))
+        .args(args(&whole))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Killed right after the t = 0 checkpoint, before any later one.
+    let early = dir.join("early");
+    kill_after_checkpoints(&args(&early), &early.join("checkpoint.bin"), 1, 5);
+    // Killed while a checkpoint is being written (the test hook holds the write open
+    // between the temporary file and the rename).
+    let mid = dir.join("mid");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fluidbed"))
+        .args(args(&mid))
+        .env("FLUIDBED_TEST_CHECKPOINT_PAUSE_MS", "400")
+        .spawn()
+        .unwrap();
+    let tmp = mid.join("checkpoint.tmp");
+    let mut seen = 0;
+    while seen < 2 {
+        if tmp.exists() {
+            seen += 1;
+            while tmp.exists() && seen < 2 {
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before the kill"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(tmp.exists(), "killed in the middle of a checkpoint write");
+    for killed in [&early, &mid] {
+        let o = fluidbed(&["run", "--resume", killed.to_str().unwrap(), "--quiet"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        for f in [
+            "pressure_drop.csv",
+            "diagnostics.csv",
+            "final_particles.csv",
+        ] {
+            assert!(
+                std::fs::read(whole.join(f)).unwrap() == std::fs::read(killed.join(f)).unwrap(),
+                "{f} differs after the resume of {}",
+                killed.display()
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # LIGGGHTS (Debian's package) on the seed's bed preparation, in.deposit beside this
-# script: the peer of `cargo run --release -p dem-contact --example deposit -- --3d`
+# script: the peer of `cargo run --release --example deposit -- --3d`
 # (docs/performance.md). LIGGGHTS is optional; fluidbed never needs it.
 #
 #   bash scripts/liggghts/run.sh [OUTDIR]     # run in OUTDIR (default: a new temporary folder)

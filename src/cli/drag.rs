@@ -41,47 +41,69 @@ pub fn run(a: DragArgs) -> Result<(), CliError> {
         .map_err(|e| bad("--models", e.to_string()))?;
     let eps = parse_list(&a.eps_g).map_err(|m| bad("--eps-g", m))?;
     let slips = parse_list(&a.slip).map_err(|m| bad("--slip", m))?;
-    let mut states = Vec::with_capacity(eps.len() * slips.len());
+    let rows = (models.len() as u128) * (eps.len() as u128) * (slips.len() as u128);
+    if rows > MAX_ROWS {
+        return Err(bad(
+            "--models/--eps-g/--slip",
+            format!("{rows} rows; at most {MAX_ROWS} (about 1 GB of CSV): use fewer values"),
+        ));
+    }
+    // Every value is checked before a row is written, so an error leaves no half table.
+    let state = |e: f64, slip: f64| {
+        DragState::try_new(e, slip, a.dp, a.rho_g, a.mu_g).map_err(|err| {
+            use drag_correlations::DragStateError as E;
+            let option = match err {
+                E::Porosity(_) => "--eps-g",
+                E::Slip(_) => "--slip",
+                E::Diameter(_) => "--dp",
+                E::Density(_) => "--rho-g",
+                E::Viscosity(_) => "--mu-g",
+            };
+            bad(option, err.to_string())
+        })
+    };
+    for &e in &eps {
+        state(e, slips[0])?;
+    }
     for &slip in &slips {
-        for &e in &eps {
-            let s = DragState::try_new(e, slip, a.dp, a.rho_g, a.mu_g).map_err(|err| {
-                use drag_correlations::DragStateError as E;
-                let option = match err {
-                    E::Porosity(_) => "--eps-g",
-                    E::Slip(_) => "--slip",
-                    E::Diameter(_) => "--dp",
-                    E::Density(_) => "--rho-g",
-                    E::Viscosity(_) => "--mu-g",
-                };
-                bad(option, err.to_string())
-            })?;
-            states.push(s);
-        }
+        state(eps[0], slip)?;
     }
-    let mut csv = String::from("model,eps_g,slip,re_p,beta,force\n");
-    for m in &models {
-        for s in &states {
-            let force = m.force_coefficient(s) * s.slip;
-            csv.push_str(&format!(
-                "{m},{},{},{},{},{}\n",
-                s.eps_g,
-                s.slip,
-                s.re_p(),
-                m.beta(s),
-                force
-            ));
-        }
-    }
-    match &a.out {
-        Some(path) => std::fs::write(path, csv).map_err(|source| CliError::Io {
-            path: path.clone(),
-            source,
-        }),
-        None => std::io::stdout()
-            .write_all(csv.as_bytes())
-            .map_err(|source| CliError::Io {
-                path: "<stdout>".into(),
+    let (mut sink, name): (Box<dyn Write>, String) = match &a.out {
+        Some(path) => (
+            Box::new(std::fs::File::create(path).map_err(|source| CliError::Io {
+                path: path.clone(),
                 source,
-            }),
+            })?),
+            path.clone(),
+        ),
+        None => (Box::new(std::io::stdout().lock()), "<stdout>".into()),
+    };
+    let mut w = std::io::BufWriter::new(&mut sink);
+    let io = |source| CliError::Io {
+        path: name.clone(),
+        source,
+    };
+    writeln!(w, "model,eps_g,slip,re_p,beta,force").map_err(io)?;
+    for m in &models {
+        for &slip in &slips {
+            for &e in &eps {
+                let s = state(e, slip)?;
+                let force = m.force_coefficient(&s) * s.slip;
+                writeln!(
+                    w,
+                    "{m},{},{},{},{},{}",
+                    s.eps_g,
+                    s.slip,
+                    s.re_p(),
+                    m.beta(&s),
+                    force
+                )
+                .map_err(io)?;
+            }
+        }
     }
+    w.flush().map_err(io)
 }
+
+/// Most rows `fluidbed drag` writes.
+const MAX_ROWS: u128 = 20_000_000;

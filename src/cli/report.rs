@@ -2,85 +2,88 @@
 //! short Markdown summary.
 
 use super::{CliError, plot};
-use bed_sim::analysis::{dominant_frequency, mean_std, spectrum};
+use bed_sim::analysis::{frequency_estimate, mean_std, spectrum};
 use std::fmt::Write as _;
-use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
 pub struct ReportArgs {
-    /// A run's output folder (holding pressure_drop.csv; diagnostics.csv, summary.json
-    /// and particles.pvd are used when present).
+    /// A run's output folder (holding pressure_drop.csv; diagnostics.csv, summary.json,
+    /// scene.toml and particles.pvd are used when present).
     dir: PathBuf,
-    /// Start of the statistics window (s of bed time).
-    #[arg(long, default_value_t = 0.4)]
-    t_startup: f64,
+    /// Start of the statistics window (s of bed time); by default the run's own
+    /// time.t_startup (from summary.json or scene.toml).
+    #[arg(long)]
+    t_startup: Option<f64>,
     /// Particle snapshots to draw, evenly spread over the run's ParaView snapshots.
     #[arg(long, default_value_t = 4)]
     snapshots: usize,
 }
 
+/// The run's own statistics window start, from its summary or its scene.
+fn run_t_startup(dir: &Path) -> Option<f64> {
+    let summary: Option<bed_sim::io::Summary> =
+        std::fs::read_to_string(dir.join(bed_sim::layout::SUMMARY))
+            .ok()
+            .and_then(|s| serde_json::from_str(&s).ok());
+    summary.map(|s| s.t_startup).or_else(|| {
+        let text = std::fs::read_to_string(dir.join(bed_sim::layout::SCENE)).ok()?;
+        Some(bed_sim::Scene::from_toml(&text).ok()?.time.t_startup)
+    })
+}
+
 pub fn report(a: ReportArgs) -> Result<(), CliError> {
-    let path = a.dir.join("pressure_drop.csv");
-    let io = |source| CliError::Io {
-        path: path.display().to_string(),
-        source,
-    };
-    let file = std::fs::File::open(&path).map_err(io)?;
-    let (mut t, mut dp) = (Vec::new(), Vec::new());
-    for line in std::io::BufReader::new(file).lines().skip(1) {
-        let line = line.map_err(io)?;
-        let mut it = line.split(',').map(str::parse::<f64>);
-        match (it.next(), it.next()) {
-            (Some(Ok(a)), Some(Ok(b))) => {
-                t.push(a);
-                dp.push(b);
-            }
-            _ => {
-                return Err(CliError::BadOption {
-                    option: "DIR",
-                    message: format!("{}: malformed row '{line}'", path.display()),
-                });
-            }
-        }
-    }
+    let path = a.dir.join(bed_sim::layout::PRESSURE_DROP);
+    let series = bed_sim::io::read_pressure_drop(&path).map_err(CliError::Sim)?;
+    let (t, dp) = (&series.t, &series.dp);
     if t.len() < 2 {
         return Err(CliError::BadOption {
             option: "DIR",
             message: format!("{}: fewer than two rows", path.display()),
         });
     }
+    let t_end = t[t.len() - 1];
+    let t_startup = a.t_startup.or_else(|| run_t_startup(&a.dir)).unwrap_or(0.0);
+    if !(t_startup.is_finite() && t_startup >= 0.0 && t_startup < t_end) {
+        return Err(CliError::BadOption {
+            option: "--t-startup",
+            message: format!(
+                "{t_startup} s: the statistics window must start in [0, {t_end}) s, within the run"
+            ),
+        });
+    }
     let dt = t[1] - t[0];
-    let start = t.partition_point(|&x| x < a.t_startup);
+    let start = t.partition_point(|&x| x < t_startup);
     let w = &dp[start..];
     let (mean, std) = mean_std(w);
-    let jump = w
-        .windows(2)
-        .map(|p| (p[1] - p[0]).abs())
-        .fold(0.0, f64::max);
     let jumps: Vec<f64> = w.windows(2).map(|p| (p[1] - p[0]).abs()).collect();
+    let jump = jumps.iter().copied().fold(0.0, f64::max);
     let (jump_mean, _) = mean_std(&jumps);
-    let frequency = dominant_frequency(w, dt, 0.5, 20.0);
+    let freq = frequency_estimate(w, dt);
     let stats = Stats {
-        t_end: t[t.len() - 1],
+        t_end,
+        t_startup,
         mean,
         std,
-        frequency,
+        freq: freq.clone(),
         jump,
     };
-    let md = draw(&a, &t, &dp, w, dt, &stats)?;
+    let md = draw(&a, t, dp, w, dt, &stats)?;
     println!(
         "{}",
         serde_json::json!({
             "report": md.display().to_string(),
             "rows": t.len(),
-            "t_end": t[t.len() - 1],
-            "t_startup": a.t_startup,
+            "t_end": t_end,
+            "t_startup": t_startup,
             "dp_mean_pa": mean,
             "dp_std_pa": std,
             "dp_min_pa": w.iter().copied().fold(f64::INFINITY, f64::min),
             "dp_max_pa": w.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            "frequency_hz": frequency,
+            "frequency_hz": freq.frequency_hz,
+            "frequency_resolution_hz": freq.resolution_hz,
+            "frequency_periods": freq.periods,
+            "frequency_note": freq.note,
             "largest_one_step_jump_pa": jump,
             "mean_one_step_jump_pa": jump_mean,
         })
@@ -90,9 +93,10 @@ pub fn report(a: ReportArgs) -> Result<(), CliError> {
 
 struct Stats {
     t_end: f64,
+    t_startup: f64,
     mean: f64,
     std: f64,
-    frequency: Option<f64>,
+    freq: bed_sim::analysis::FrequencyEstimate,
     jump: f64,
 }
 
@@ -101,34 +105,6 @@ fn read_io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
         path: path.display().to_string(),
         source,
     }
-}
-
-/// Columns `t` (0) and `col` of `diagnostics.csv`.
-fn diagnostics(path: &Path, col: usize) -> Result<Vec<(f64, f64)>, CliError> {
-    let text = std::fs::read_to_string(path).map_err(read_io(path))?;
-    Ok(text
-        .lines()
-        .skip(1)
-        .filter_map(|l| {
-            let v: Vec<f64> = l.split(',').filter_map(|x| x.parse().ok()).collect();
-            (v.len() > col).then(|| (v[0], v[col]))
-        })
-        .collect())
-}
-
-/// `(time, file)` entries of a `.pvd` this program wrote.
-fn pvd_entries(path: &Path) -> Result<Vec<(f64, String)>, CliError> {
-    let text = std::fs::read_to_string(path).map_err(read_io(path))?;
-    let attr = |line: &str, name: &str| -> Option<String> {
-        let key = format!("{name}=\"");
-        let s = line.find(&key)? + key.len();
-        let e = line[s..].find('"')?;
-        Some(line[s..s + e].to_string())
-    };
-    Ok(text
-        .lines()
-        .filter_map(|l| Some((attr(l, "timestep")?.parse().ok()?, attr(l, "file")?)))
-        .collect())
 }
 
 /// Draws the plots into `DIR/report/` and writes `DIR/report.md`; returns its path.
@@ -158,7 +134,7 @@ fn draw(
         &series,
     )?;
     let mut figures = vec![("Pressure drop", "report/pressure_drop.png".to_string())];
-    if let Some((df, power)) = spectrum(window, dt) {
+    if let Some((df, power, _)) = spectrum(window, dt) {
         let top = power.iter().copied().fold(0.0, f64::max).max(1e-300);
         let pts: Vec<(f64, f64)> = power
             .iter()
@@ -168,7 +144,7 @@ fn draw(
             .collect();
         plot::line(
             &dir.join("spectrum.png"),
-            &format!("Power spectrum of dp from t = {} s", a.t_startup),
+            &format!("Power spectrum of dp from t = {} s", st.t_startup),
             "f (Hz)",
             "power (normalised)",
             &pts,
@@ -177,7 +153,7 @@ fn draw(
     }
     let diag = a.dir.join("diagnostics.csv");
     if diag.exists() {
-        let h = diagnostics(&diag, 2)?;
+        let h = bed_sim::io::read_diagnostics_column(&diag, 2).map_err(CliError::Sim)?;
         if h.len() >= 2 {
             plot::line(
                 &dir.join("bed_height.png"),
@@ -194,7 +170,7 @@ fn draw(
         .and_then(|s| serde_json::from_str(&s).ok());
     let pvd = a.dir.join("particles.pvd");
     if let (Some(sm), true) = (&summary, pvd.exists()) {
-        let entries = pvd_entries(&pvd)?;
+        let entries = bed_sim::vtk::read_pvd(&pvd).map_err(CliError::Sim)?;
         let n = a.snapshots.min(entries.len());
         for k in 0..n {
             let idx = if n == 1 {
@@ -236,10 +212,13 @@ fn markdown(
         let sc = &sm.scene;
         let _ = writeln!(
             s,
-            "Drag `{}`, porosity `{:?}`, {} x {} cells over {} x {} x {} m, fluid step {} s \
-             with {} DEM sub-steps; bed weight {:.0} Pa; {:.1} s of wall time.\n",
+            "Drag `{}`, porosity `{}`, {} x {} cells over {} x {} x {} m, fluid step {} s \
+             with {} DEM sub-steps; bed weight {:.0} Pa; {:.1} s of wall time; bed: {}.\n",
             sc.coupling.drag,
-            sc.coupling.porosity,
+            serde_json::to_value(sc.coupling.porosity)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default(),
             sc.grid.nx,
             sc.grid.ny,
             sc.bed.width,
@@ -248,18 +227,28 @@ fn markdown(
             sc.time.fluid_dt,
             sm.dem_substeps,
             sm.bed_weight_pa,
-            sm.wall_seconds
+            sm.wall_seconds,
+            sm.bed_source
         );
     }
     let _ = writeln!(s, "| quantity | value |\n|---|---|");
     let _ = writeln!(s, "| bed time simulated | {:.4} s |", st.t_end);
-    let _ = writeln!(s, "| statistics from | {} s |", a.t_startup);
+    let _ = writeln!(s, "| statistics from | {} s |", st.t_startup);
     let _ = writeln!(s, "| mean dp | {:.1} Pa |", st.mean);
     let _ = writeln!(s, "| std dp | {:.1} Pa |", st.std);
-    let f = st
-        .frequency
-        .map_or("none in 0.5-20 Hz".into(), |f| format!("{f:.3} Hz"));
+    let f = match st.freq.frequency_hz {
+        Some(f) => format!("{f:.3} Hz"),
+        None => format!("none: {}", st.freq.note),
+    };
     let _ = writeln!(s, "| dominant frequency | {f} |");
+    if let Some(r) = st.freq.resolution_hz {
+        let _ = writeln!(
+            s,
+            "| spectral resolution | {r:.3} Hz (Welch segments of {:.2} s in a {:.2} s window) |",
+            1.0 / r,
+            st.t_end - st.t_startup
+        );
+    }
     let _ = writeln!(s, "| largest one-step jump | {:.1} Pa |", st.jump);
     if let Some(e) = sm.and_then(|m| m.expansion_at_0_2_s) {
         let _ = writeln!(s, "| expansion at 0.2 s | {:+.1} % |", 100.0 * e);

@@ -1,15 +1,42 @@
-//! `fluidbed run`, `fluidbed prepare`, `fluidbed scene`.
+//! `fluidbed run`, `fluidbed prepare`, `fluidbed scene`: parse, call bed-sim, print.
 
 use super::CliError;
-use bed_sim::{Scene, prepared_bed, run_scene};
-use drag_correlations::DragModel;
-use std::path::PathBuf;
+use bed_sim::{Overrides, PackedBed, Par, Scene, bed_from_file, prepared_bed, run_scene};
+use std::path::{Path, PathBuf};
 
-/// Options shared by `run` and `prepare`: the scene and the overrides.
+/// The scene file and the contact overrides, shared by `run` and `prepare`.
 #[derive(Debug, clap::Args)]
 pub struct SceneArgs {
     /// Scene file (TOML); the seed's Tsuji bed when omitted (see `fluidbed scene`).
     scene: Option<PathBuf>,
+    /// Coefficient of restitution e (-), particle-particle and particle-wall.
+    #[arg(long, visible_alias = "e")]
+    restitution: Option<f64>,
+    /// Coulomb friction coefficient (-) of the contacts (not the gas viscosity).
+    #[arg(long, visible_alias = "mu")]
+    friction: Option<f64>,
+    /// Normal spring stiffness k_n in N/m (linear contact law only).
+    #[arg(long)]
+    kn: Option<f64>,
+    /// Any scene key by its dotted name, e.g. --set contact.k_n=1.28e6 --set
+    /// time.fluid_dt=2e-5 (repeatable; an unknown key lists the valid ones).
+    #[arg(long, value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Folder of prepared beds, shared between runs.
+    #[arg(long, default_value = "runs/beds")]
+    beds: PathBuf,
+    /// Threads (results are identical for any count), at most the machine's cores.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Run even when the cost estimate is over its limits (a day of wall time, 20 GB,
+    /// 20 000 files), and let `run` overwrite a folder that holds a run.
+    #[arg(long)]
+    force: bool,
+}
+
+/// The run-only overrides.
+#[derive(Debug, clap::Args)]
+pub struct RunOverrides {
     /// Drag model, overriding the scene's [coupling.drag] model (gidaspow,
     /// gidaspow-blend, di-felice, ehkl, ergun, wen-yu, beetstra, tenneti).
     #[arg(long)]
@@ -17,119 +44,100 @@ pub struct SceneArgs {
     /// End of the fluidization run in seconds of bed time.
     #[arg(long = "t-end")]
     t_end: Option<f64>,
-    /// Coefficient of restitution e (-), particle-particle and particle-wall.
-    #[arg(long)]
-    e: Option<f64>,
-    /// Coulomb friction coefficient mu (-).
-    #[arg(long)]
-    mu: Option<f64>,
-    /// Normal spring stiffness k_n in N/m (linear contact law only).
-    #[arg(long)]
-    kn: Option<f64>,
-    /// Porosity scheme, overriding the scene's: centre-count (the seed's eq. 6) or
-    /// cloud-in-cell.
+    /// Start of the statistics window in seconds of bed time (the start-up before it
+    /// is left out of the mean, std and frequency).
+    #[arg(long = "t-startup")]
+    t_startup: Option<f64>,
+    /// Porosity scheme: centre-count (the seed's eq. 6) or cloud-in-cell.
     #[arg(long)]
     porosity: Option<String>,
-    /// Folder of prepared beds, shared between runs.
-    #[arg(long, default_value = "runs/beds")]
-    beds: PathBuf,
-    /// Start from this prepared bed file (as written by `fluidbed prepare`) instead of
+    /// Start from this packed bed file (as written by `fluidbed prepare`) instead of
     /// the scene's own, e.g. to fluidize the realistic packed bed with e = 1, mu = 0.
     #[arg(long)]
     bed: Option<PathBuf>,
-    /// Threads for the particle phase (results are identical for any count).
-    #[arg(long, default_value_t = 1)]
-    threads: usize,
 }
 
 impl SceneArgs {
-    pub fn scene(&self) -> Result<Scene, CliError> {
-        let mut scene = match &self.scene {
+    fn load(&self, run: Option<&RunOverrides>) -> Result<Scene, CliError> {
+        let (base, label) = match &self.scene {
             Some(path) => {
                 let text = std::fs::read_to_string(path).map_err(|source| CliError::Io {
                     path: path.display().to_string(),
                     source,
                 })?;
-                Scene::from_toml(&text).map_err(|e| CliError::Scene {
+                let scene = Scene::from_toml(&text).map_err(|e| CliError::Scene {
                     path: path.display().to_string(),
                     message: e.to_string(),
-                })?
+                })?;
+                (scene, path.display().to_string())
             }
-            None => Scene::default(),
+            None => (Scene::default(), "the built-in scene".to_string()),
         };
-        let bad = |option, message: String| CliError::BadOption { option, message };
-        if let Some(d) = &self.drag {
-            scene.coupling.drag = d
-                .parse::<DragModel>()
-                .map_err(|e| bad("--drag", e.to_string()))?;
+        let mut o = Overrides {
+            restitution: self.restitution,
+            friction: self.friction,
+            k_n: self.kn,
+            ..Overrides::default()
+        };
+        for kv in &self.set {
+            let (k, v) = kv.split_once('=').ok_or_else(|| CliError::BadOption {
+                option: "--set",
+                message: format!("'{kv}' is not KEY=VALUE"),
+            })?;
+            o.set.push((k.trim().to_string(), v.to_string()));
         }
-        if let Some(t) = self.t_end {
-            scene.time.t_end = t;
+        if let Some(r) = run {
+            o.drag.clone_from(&r.drag);
+            o.t_end = r.t_end;
+            o.t_startup = r.t_startup;
+            o.porosity.clone_from(&r.porosity);
         }
-        if let Some(p) = &self.porosity {
-            scene.coupling.porosity = match p.as_str() {
-                "centre-count" => coupling::PorosityScheme::CentreCount,
-                "cloud-in-cell" => coupling::PorosityScheme::CloudInCell,
-                other => {
-                    return Err(bad(
-                        "--porosity",
-                        format!("'{other}': expected centre-count or cloud-in-cell"),
-                    ));
-                }
-            };
-        }
-        use dem_contact::ContactLaw;
-        match &mut scene.contact {
-            ContactLaw::Linear(l) => {
-                if let Some(e) = self.e {
-                    l.restitution = e;
-                }
-                if let Some(mu) = self.mu {
-                    l.friction = mu;
-                }
-                if let Some(kn) = self.kn {
-                    l.k_n = kn;
-                }
-            }
-            ContactLaw::HertzMindlin(h) => {
-                if let Some(e) = self.e {
-                    h.restitution = e;
-                }
-                if let Some(mu) = self.mu {
-                    h.friction = mu;
-                }
-                if self.kn.is_some() {
-                    return Err(bad(
-                        "--kn",
-                        "the scene's contact law is hertz-mindlin, which has no k_n".into(),
-                    ));
-                }
-            }
-        }
-        scene.validate().map_err(|e| bad("scene", e.to_string()))?;
-        Ok(scene)
+        base.with_overrides(&o).map_err(|e| CliError::Scene {
+            path: label,
+            message: e.to_string(),
+        })
     }
 
-    fn par(&self) -> Result<(dem_contact::Par, rayon_pool::Pool), CliError> {
-        if self.threads == 0 {
+    fn par(&self) -> Result<(Par, rayon::ThreadPool), CliError> {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        if self.threads == 0 || self.threads > cores {
             return Err(CliError::BadOption {
                 option: "--threads",
-                message: "0 threads: at least 1 is needed".into(),
+                message: format!(
+                    "{} threads: 1 to {cores} (this machine's cores; more only wait for each other)",
+                    self.threads
+                ),
             });
         }
-        Ok(rayon_pool::pool(self.threads))
-    }
-}
-
-mod rayon_pool {
-    /// The thread count as a parallelism choice (one thread: the sequential kernels).
-    pub type Pool = usize;
-    pub fn pool(threads: usize) -> (dem_contact::Par, Pool) {
-        if threads > 1 {
-            (dem_contact::Par::Rayon, threads)
+        let pool = thread_pool(self.threads)?;
+        let par = if self.threads > 1 {
+            Par::Rayon
         } else {
-            (dem_contact::Par::Seq, 1)
+            Par::Seq
+        };
+        Ok((par, pool))
+    }
+
+    /// Prints the cost estimate and refuses one over the limits unless `--force`.
+    fn check_cost(
+        &self,
+        scene: &Scene,
+        preparation_only: bool,
+        quiet: bool,
+    ) -> Result<(), CliError> {
+        let mut e = scene.cost();
+        if preparation_only {
+            e.run_seconds = 0.0;
+            e.output_bytes = 0.0;
+            e.files = 0;
         }
+        if !quiet {
+            eprintln!("{}", e.describe());
+        }
+        if self.force {
+            return Ok(());
+        }
+        e.check(&bed_sim::cost::LIMITS).map_err(CliError::Sim)
     }
 }
 
@@ -137,22 +145,20 @@ mod rayon_pool {
 pub struct RunArgs {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Output folder: pressure_drop.csv (t,dp), diagnostics.csv, vtk/ with
+    #[command(flatten)]
+    run: RunOverrides,
+    /// Output folder: scene.toml, pressure_drop.csv (t,dp), diagnostics.csv, vtk/ with
     /// particles.pvd and gas.pvd (ParaView), checkpoint.bin, final_particles.csv,
     /// summary.json.
     #[arg(long, required_unless_present = "resume")]
     out: Option<PathBuf>,
-    /// Overwrite an output folder that already holds a run (its snapshots and
-    /// checkpoint are removed first).
-    #[arg(long)]
-    force: bool,
     /// Continue the stopped or killed run in this folder from its checkpoint.bin, bit
     /// for bit as if it had never stopped; with --t-end, extend a finished run. The
     /// scene is the one saved in the checkpoint: no scene file or other overrides.
     #[arg(
         long,
         value_name = "DIR",
-        conflicts_with_all = ["out", "scene", "drag", "e", "mu", "kn", "porosity", "bed", "force"]
+        conflicts_with_all = ["out", "scene", "drag", "restitution", "friction", "kn", "porosity", "bed", "set", "t_startup"]
     )]
     resume: Option<PathBuf>,
     /// No progress output (errors and the final JSON line only).
@@ -239,13 +245,15 @@ fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, CliError> {
         })
 }
 
-fn print_summary(summary: &bed_sim::io::Summary, out: &std::path::Path) {
+fn print_summary(summary: &bed_sim::io::Summary, out: &Path) {
     println!(
         "{}",
         serde_json::json!({
             "dp_mean_pa": summary.dp_mean_pa,
             "dp_std_pa": summary.dp_std_pa,
             "frequency_hz": summary.frequency_hz,
+            "frequency_resolution_hz": summary.frequency_resolution_hz,
+            "frequency_note": summary.frequency_note,
             "t_end": summary.t_end,
             "wall_seconds": summary.wall_seconds,
             "out": out.display().to_string(),
@@ -257,49 +265,25 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     if let Some(dir) = &a.resume {
         return resume(&a, dir);
     }
-    let out = a.out.clone().expect("clap requires --out without --resume");
-    let scene = a.scene.scene()?;
-    if out.join("summary.json").exists() || out.join(bed_sim::CHECKPOINT).exists() {
-        if !a.force {
-            return Err(CliError::BadOption {
-                option: "--out",
-                message: format!(
-                    "{} already holds a run; use --force to overwrite it, or --resume {} to continue it",
-                    out.display(),
-                    out.display()
-                ),
-            });
-        }
-        for old in [
-            "vtk",
-            "particles.pvd",
-            "gas.pvd",
-            bed_sim::CHECKPOINT,
-            "summary.json",
-        ] {
-            let p = out.join(old);
-            let _ = if p.is_dir() {
-                std::fs::remove_dir_all(&p)
-            } else {
-                std::fs::remove_file(&p)
-            };
-        }
-    }
-    let (par, threads) = a.scene.par()?;
-    thread_pool(threads)?.install(|| {
-        let (bed, fresh) = match &a.scene.bed {
-            Some(path) => (
-                bed_sim::io::read_particles(path, scene.particles.density)
-                    .map_err(CliError::Sim)?,
-                false,
-            ),
+    let out = a.out.clone().ok_or_else(|| CliError::BadOption {
+        option: "--out",
+        message: "an output folder is needed without --resume".into(),
+    })?;
+    let scene = a.scene.load(Some(&a.run))?;
+    let (par, pool) = a.scene.par()?;
+    a.scene.check_cost(&scene, false, a.quiet)?;
+    bed_sim::layout::prepare_out_dir(&out, a.scene.force).map_err(CliError::Sim)?;
+    pool.install(|| {
+        let (bed, fresh): (PackedBed, bool) = match &a.run.bed {
+            Some(path) => (bed_from_file(path, &scene).map_err(CliError::Sim)?, false),
             None => prepared_bed(&scene, &a.scene.beds, par).map_err(CliError::Sim)?,
         };
         if !a.quiet {
             eprintln!(
-                "bed {}: {} particles; running {} s of bed time with {}",
+                "bed {} ({}): {} particles; running {} s of bed time with {}",
                 if fresh { "prepared" } else { "reused" },
-                bed.len(),
+                bed.source,
+                bed.particles.len(),
                 scene.time.t_end,
                 scene.coupling.drag
             );
@@ -314,12 +298,11 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     })
 }
 
-fn resume(a: &RunArgs, dir: &std::path::Path) -> Result<(), CliError> {
-    let (par, threads) = a.scene.par()?;
-    thread_pool(threads)?.install(|| {
+fn resume(a: &RunArgs, dir: &Path) -> Result<(), CliError> {
+    let (par, pool) = a.scene.par()?;
+    pool.install(|| {
         let mut rep: Option<Reporter> = None;
-        let t_end = a.scene.t_end;
-        let summary = bed_sim::resume_run(dir, t_end, par, |d, sim| {
+        let summary = bed_sim::resume_run(dir, a.run.t_end, par, |d, sim| {
             let r = rep.get_or_insert_with(|| {
                 if !a.quiet {
                     eprintln!("resumed at t = {:.4} s", d.t);
@@ -343,17 +326,21 @@ pub struct PrepareArgs {
 }
 
 pub fn prepare(a: PrepareArgs) -> Result<(), CliError> {
-    let scene = a.scene.scene()?;
-    let (par, _) = a.scene.par()?;
+    let scene = a.scene.load(None)?;
+    let (par, pool) = a.scene.par()?;
+    a.scene.check_cost(&scene, true, false)?;
     let path = a.scene.beds.join(format!("bed-{}.csv", scene.bed_key()));
-    let (bed, fresh) = prepared_bed(&scene, &a.scene.beds, par).map_err(CliError::Sim)?;
-    let m = dem_contact::bed::measure(&bed, scene.bed.width, scene.bed.thickness);
+    let (bed, fresh) = pool
+        .install(|| prepared_bed(&scene, &a.scene.beds, par))
+        .map_err(CliError::Sim)?;
+    let m = bed_sim::bed::measure(&bed.particles, scene.bed.width, scene.bed.thickness)
+        .map_err(CliError::Sim)?;
     println!(
         "{}",
         serde_json::json!({
             "bed": path.display().to_string(),
             "prepared_now": fresh,
-            "particles": bed.len(),
+            "particles": bed.particles.len(),
             "bed_height": m.height_surface,
             "porosity": m.porosity_bulk,
         })

@@ -16,56 +16,168 @@ pub fn mean_std(x: &[f64]) -> (f64, f64) {
     (m, v.sqrt())
 }
 
-/// The power spectrum of a signal sampled every `dt` (s): a Hann-windowed periodogram
-/// of the mean-removed signal, block-averaged to a sampling interval of at most 1 ms
-/// first (the fluid step is far finer than any bubble frequency), zero-padded eightfold.
-/// Returns the bin width `df` (Hz) and the power of bins `0..nfft/2` (arbitrary units);
-/// `None` for fewer than 8 blocks.
+/// Longest Welch segment (s).
+pub const SEGMENT_S: f64 = 4.0;
+
+/// The power spectrum of a signal sampled every `dt` (s), by Welch's method: the
+/// signal is block-averaged to a sampling interval of at most 1 ms (the fluid step is
+/// far finer than any bubble frequency), cut into segments of `min(SEGMENT_S, T/2)`
+/// overlapping by half (at least three), each linearly detrended, Hann-windowed and
+/// zero-padded eightfold, and their periodograms averaged: averaging is what lets a
+/// real peak stand above noise, whose single periodogram scatters by its own size.
+/// Returns the bin width `df` (Hz), the power of bins `0..nfft/2` (arbitrary units) and
+/// the resolution `1 / segment` (Hz); `None` for fewer than 16 blocks.
 #[must_use]
-pub fn spectrum(x: &[f64], dt: f64) -> Option<(f64, Vec<f64>)> {
+pub fn spectrum(x: &[f64], dt: f64) -> Option<(f64, Vec<f64>, f64)> {
     let block = ((1e-3 / dt).floor() as usize).max(1);
     let y: Vec<f64> = x
         .chunks_exact(block)
         .map(|c| c.iter().sum::<f64>() / block as f64)
         .collect();
     let h = dt * block as f64;
-    let n = y.len();
-    if n < 8 {
+    if y.len() < 16 {
         return None;
     }
-    let (m, _) = mean_std(&y);
-    let nfft = (8 * n).next_power_of_two();
-    let mut buf: Vec<Complex<f64>> = (0..nfft)
-        .map(|k| {
-            if k < n {
-                let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / (n - 1) as f64).cos();
-                Complex::new(w * (y[k] - m), 0.0)
-            } else {
-                Complex::new(0.0, 0.0)
-            }
-        })
+    let seg = ((SEGMENT_S / h).round() as usize).min(y.len() / 2).max(8);
+    let step = seg / 2;
+    let nfft = (8 * seg).next_power_of_two();
+    let fft = FftPlanner::new().plan_fft_forward(nfft);
+    let window: Vec<f64> = (0..seg)
+        .map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / (seg - 1) as f64).cos())
         .collect();
-    FftPlanner::new().plan_fft_forward(nfft).process(&mut buf);
-    let power = buf[..nfft / 2].iter().map(|c| c.norm_sqr()).collect();
-    Some((1.0 / (nfft as f64 * h), power))
+    let mut power = vec![0.0; nfft / 2];
+    let mut buf = vec![Complex::new(0.0, 0.0); nfft];
+    let mut count = 0;
+    let mut start = 0;
+    while start + seg <= y.len() {
+        let part = detrend(&y[start..start + seg]);
+        for (k, b) in buf.iter_mut().enumerate() {
+            *b = Complex::new(if k < seg { window[k] * part[k] } else { 0.0 }, 0.0);
+        }
+        fft.process(&mut buf);
+        for (p, c) in power.iter_mut().zip(&buf) {
+            *p += c.norm_sqr();
+        }
+        count += 1;
+        start += step;
+    }
+    power.iter_mut().for_each(|p| *p /= count as f64);
+    Some((1.0 / (nfft as f64 * h), power, 1.0 / (seg as f64 * h)))
 }
 
-/// The dominant frequency (Hz) of a signal sampled every `dt` (s), between `f_min` and
-/// `f_max`: the peak of [`spectrum`] in the band, with parabolic interpolation of the
-/// peak bin. `None` if the band holds no bin.
-#[must_use]
-pub fn dominant_frequency(x: &[f64], dt: f64, f_min: f64, f_max: f64) -> Option<f64> {
-    let (df, power) = spectrum(x, dt)?;
-    let lo = ((f_min / df).ceil() as usize).max(1);
-    let hi = ((f_max / df).floor() as usize).min(power.len() - 2);
-    if lo >= hi {
-        return None;
+/// `y` minus its least-squares straight line.
+fn detrend(y: &[f64]) -> Vec<f64> {
+    let n = y.len() as f64;
+    let xm = 0.5 * (n - 1.0);
+    let ym = y.iter().sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (k, &v) in y.iter().enumerate() {
+        let dx = k as f64 - xm;
+        sxy += dx * (v - ym);
+        sxx += dx * dx;
     }
-    let k = (lo..=hi).max_by(|&a, &b| power[a].total_cmp(&power[b]))?;
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    y.iter()
+        .enumerate()
+        .map(|(k, &v)| v - ym - slope * (k as f64 - xm))
+        .collect()
+}
+
+/// Lowest and highest frequency searched for a dominant fluctuation (Hz): bubbling
+/// beds of Geldart B/D particles fluctuate at 1–10 Hz.
+pub const BAND_HZ: (f64, f64) = (0.5, 20.0);
+/// Fewest periods of a frequency the window must hold for it to be reported.
+pub const MIN_PERIODS: f64 = 4.0;
+/// How many times the band's median power a peak must reach to count as one.
+pub const MIN_PROMINENCE: f64 = 4.0;
+
+/// The dominant frequency of a signal, or why there is none.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrequencyEstimate {
+    /// The frequency (Hz), if the spectrum has a peak that counts (see
+    /// [`frequency_estimate`]).
+    pub frequency_hz: Option<f64>,
+    /// Spectral resolution: 1 / the Welch segment's length (Hz); `None` without a
+    /// spectrum.
+    pub resolution_hz: Option<f64>,
+    /// Periods of the frequency in the window.
+    pub periods: Option<f64>,
+    /// Empty when a frequency is reported; otherwise why not.
+    pub note: String,
+}
+
+/// The dominant frequency of `x` sampled every `dt` (s) in [`BAND_HZ`]: the peak of
+/// the Welch [`spectrum`] with parabolic interpolation of its bin. No frequency is reported (and
+/// `note` says why) when the signal is flat, when the spectrum's maximum in the band
+/// lies on the band's edge (a trend, not a peak), when the peak is below
+/// [`MIN_PROMINENCE`] times the band's median power (noise), or when the window holds
+/// fewer than [`MIN_PERIODS`] periods of it.
+#[must_use]
+pub fn frequency_estimate(x: &[f64], dt: f64) -> FrequencyEstimate {
+    let length = x.len() as f64 * dt;
+    let mut est = FrequencyEstimate {
+        frequency_hz: None,
+        resolution_hz: None,
+        periods: None,
+        note: String::new(),
+    };
+    let (m, sd) = mean_std(x);
+    if sd.is_nan() || sd <= 1e-9 * m.abs().max(1.0) {
+        est.note = "the signal is flat (or empty): no fluctuation".into();
+        return est;
+    }
+    let Some((df, power, resolution)) = spectrum(x, dt) else {
+        est.note = format!("the window ({length} s) is too short for a spectrum");
+        return est;
+    };
+    est.resolution_hz = Some(resolution);
+    let lo = ((BAND_HZ.0 / df).ceil() as usize).max(1);
+    let hi = ((BAND_HZ.1 / df).floor() as usize).min(power.len().saturating_sub(2));
+    if lo + 2 > hi {
+        est.note = format!("the window ({length} s) is too short for the band");
+        return est;
+    }
+    let k = (lo..=hi)
+        .max_by(|&a, &b| power[a].total_cmp(&power[b]))
+        .unwrap_or(lo);
+    if k == lo || k == hi {
+        est.note = format!(
+            "no peak: the spectrum's maximum in {}-{} Hz is at the band's edge",
+            BAND_HZ.0, BAND_HZ.1
+        );
+        return est;
+    }
+    let mut band: Vec<f64> = power[lo..=hi].to_vec();
+    band.sort_by(f64::total_cmp);
+    let median = band[band.len() / 2];
+    if power[k] < MIN_PROMINENCE * median {
+        est.note = format!(
+            "no peak: the largest is {:.1} times the median power, below {MIN_PROMINENCE}",
+            power[k] / median
+        );
+        return est;
+    }
     let (a, b, c) = (power[k - 1], power[k], power[k + 1]);
     let den = a - 2.0 * b + c;
     let shift = if den != 0.0 { 0.5 * (a - c) / den } else { 0.0 };
-    Some((k as f64 + shift.clamp(-0.5, 0.5)) * df)
+    let f = (k as f64 + shift.clamp(-0.5, 0.5)) * df;
+    let periods = f * length;
+    est.periods = Some(periods);
+    if periods < MIN_PERIODS {
+        est.note = format!(
+            "the window holds {periods:.1} periods of {f:.2} Hz, fewer than {MIN_PERIODS}: no frequency can be read"
+        );
+        return est;
+    }
+    est.frequency_hz = Some(f);
+    est
+}
+
+/// The dominant frequency (Hz) of `x` sampled every `dt` (s) in [`BAND_HZ`], if
+/// [`frequency_estimate`] finds one.
+#[must_use]
+pub fn dominant_frequency(x: &[f64], dt: f64) -> Option<f64> {
+    frequency_estimate(x, dt).frequency_hz
 }
 
 #[cfg(test)]
@@ -89,7 +201,7 @@ mod tests {
                     + 300.0 * noise
             })
             .collect();
-        let f = dominant_frequency(&x, dt, 0.5, 20.0).unwrap();
+        let f = dominant_frequency(&x, dt).unwrap();
         assert!((f - 2.45).abs() < 0.02, "{f}");
         // Mean: 2500 plus the drift's own mean over 8 s, 100 (1 - cos 4.8)/4.8 = 19.0.
         // Std: the sine's 300/sqrt(2) = 212 with the drift and noise added in quadrature.
@@ -98,5 +210,38 @@ mod tests {
             (m - 2519.0).abs() < 6.0 && (sd - 212.1).abs() < 20.0,
             "{m} {sd}"
         );
+    }
+
+    #[test]
+    fn a_flat_or_trending_or_noisy_signal_has_no_frequency() {
+        let dt = 1e-5;
+        let flat = vec![1000.0; 300_000];
+        let e = frequency_estimate(&flat, dt);
+        assert_eq!(e.frequency_hz, None);
+        assert!(e.note.contains("flat"), "{}", e.note);
+        assert_eq!(e.resolution_hz, None, "no spectrum of a flat signal");
+        // A slow decline (a start-up transient): the maximum sits at the band's edge.
+        let decline: Vec<f64> = (0..300_000).map(|i| 4000.0 - 0.01 * i as f64).collect();
+        let e = frequency_estimate(&decline, dt);
+        assert_eq!(e.frequency_hz, None, "{}", e.note);
+        // Three periods of 1 Hz in 3 s: a peak, but too few periods.
+        let short: Vec<f64> = (0..300_000)
+            .map(|i| (2.0 * std::f64::consts::PI * i as f64 * dt).sin())
+            .collect();
+        let e = frequency_estimate(&short, dt);
+        assert_eq!(e.frequency_hz, None);
+        assert!(e.note.contains("periods"), "{}", e.note);
+        // Uniform white noise, block-averaged to 1 ms: no peak stands out.
+        let mut s = 7u64;
+        let noise: Vec<f64> = (0..800_000)
+            .map(|_| {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (s >> 11) as f64 / (1u64 << 53) as f64
+            })
+            .collect();
+        let e = frequency_estimate(&noise, dt);
+        assert_eq!(e.frequency_hz, None, "noise gave {:?}", e.frequency_hz);
     }
 }

@@ -38,33 +38,126 @@ pub fn write_particles(path: &Path, p: &Particles) -> Result<(), SimError> {
     write_atomic(path, s)
 }
 
-/// Reads what [`write_particles`] wrote, with the given density (kg/m³).
-pub fn read_particles(path: &Path, density: f64) -> Result<Particles, SimError> {
+/// Fastest particle (or particle surface) in a bed file (m/s): a bed starts at or near
+/// rest; faster is not a bed.
+pub const MAX_BED_SPEED: f64 = 100.0;
+
+/// Reads what [`write_particles`] wrote, as the packed bed of `scene` (its particle
+/// density). Refused, naming the file and the line: a file with no particles, a row
+/// that is not 11 numbers, a radius more than a factor 2 from the scene's
+/// `particles.diameter / 2`, a centre outside the bed, and two particles overlapping by
+/// more than 10 % of the smaller radius (a packed bed's contacts overlap by well under
+/// 1 %; more is a file of another scene, or a placement that would explode), and a
+/// particle faster than [`MAX_BED_SPEED`].
+pub fn read_particles(path: &Path, scene: &Scene) -> Result<Particles, SimError> {
     let file = std::fs::File::open(path).map_err(io_err(path))?;
+    let bad = |what: String| SimError::Io {
+        path: path.display().to_string(),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, what),
+    };
+    let r_scene = 0.5 * scene.particles.diameter;
+    let size = [scene.bed.width, scene.bed.height, scene.bed.thickness];
     let mut p = Particles::default();
     for (n, line) in std::io::BufReader::new(file).lines().enumerate().skip(1) {
         let line = line.map_err(io_err(path))?;
-        let bad = || SimError::Io {
-            path: path.display().to_string(),
-            source: std::io::Error::new(
-                std::io::ErrorKind::InvalidData,
-                format!("line {}: {line}", n + 1),
-            ),
-        };
+        let row = || format!("line {}: '{}'", n + 1, clip(&line));
         let v: Vec<f64> = line
             .split(',')
             .skip(1)
             .map(str::parse)
             .collect::<Result<_, _>>()
-            .map_err(|_| bad())?;
-        if v.len() != 10 {
-            return Err(bad());
+            .map_err(|_| bad(format!("{}: not id and 10 numbers", row())))?;
+        if v.len() != 10 || v.iter().any(|x| !x.is_finite()) {
+            return Err(bad(format!("{}: not id and 10 finite numbers", row())));
         }
-        let i = p.push([v[0], v[1], v[2]], v[9], density)?;
+        if !(0.5 * r_scene..=2.0 * r_scene).contains(&v[9]) {
+            return Err(bad(format!(
+                "{}: radius {} m is not within a factor 2 of the scene's {r_scene} m",
+                row(),
+                v[9]
+            )));
+        }
+        let speed = (v[3] * v[3] + v[4] * v[4] + v[5] * v[5]).sqrt();
+        let spin = (v[6] * v[6] + v[7] * v[7] + v[8] * v[8]).sqrt();
+        if speed > MAX_BED_SPEED || spin * r_scene > MAX_BED_SPEED {
+            return Err(bad(format!(
+                "{}: speed {speed:e} m/s or surface speed {:e} m/s above {MAX_BED_SPEED} m/s",
+                row(),
+                spin * r_scene
+            )));
+        }
+        if (0..3).any(|d| v[d] < 0.0 || v[d] > size[d]) {
+            return Err(bad(format!(
+                "{}: the centre lies outside the bed {size:?} m",
+                row()
+            )));
+        }
+        let i = p
+            .push([v[0], v[1], v[2]], v[9], scene.particles.density)
+            .map_err(|e| bad(format!("{}: {e}", row())))?;
         p.vel[i] = [v[3], v[4], v[5]];
         p.omega[i] = [v[6], v[7], v[8]];
     }
+    if p.is_empty() {
+        return Err(bad("holds no particles (a header and no rows)".into()));
+    }
+    if let Some((a, b, overlap)) = deepest_overlap(&p) {
+        return Err(bad(format!(
+            "particles {a} and {b} (rows {} and {}) overlap by {overlap:.3e} m, more than 10 % of the smaller radius",
+            a + 2,
+            b + 2
+        )));
+    }
     Ok(p)
+}
+
+/// The first pair overlapping by more than 10 % of the smaller radius, found with a
+/// uniform grid of cells one largest diameter wide (each pair is looked at once).
+fn deepest_overlap(p: &Particles) -> Option<(usize, usize, f64)> {
+    let h = 2.0 * p.radius.iter().copied().fold(0.0, f64::max);
+    let key = |x: [f64; 3]| x.map(|c| (c / h).floor() as i64);
+    let mut cells: std::collections::HashMap<[i64; 3], Vec<usize>> = Default::default();
+    for i in 0..p.len() {
+        cells.entry(key(p.pos[i])).or_default().push(i);
+    }
+    for i in 0..p.len() {
+        let c = key(p.pos[i]);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let Some(list) = cells.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
+                        continue;
+                    };
+                    for &j in list.iter().filter(|&&j| j > i) {
+                        let d2: f64 = (0..3).map(|d| (p.pos[i][d] - p.pos[j][d]).powi(2)).sum();
+                        let overlap = p.radius[i] + p.radius[j] - d2.sqrt();
+                        if overlap > 0.1 * p.radius[i].min(p.radius[j]) {
+                            return Some((i, j, overlap));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    None
+}
+
+/// At most 120 characters of `line`.
+fn clip(line: &str) -> String {
+    if line.chars().count() > 120 {
+        format!("{}…", line.chars().take(120).collect::<String>())
+    } else {
+        line.to_string()
+    }
+}
+
+/// Decimals that write a bed time `k dt` so that consecutive fluid steps differ by at
+/// least ten units of the last digit (6 for the seed's 1e-5 s, 8 for 1e-7 s).
+#[must_use]
+pub fn time_decimals(dt: f64) -> usize {
+    (0..=15)
+        .find(|&k| dt * 10f64.powi(k as i32) >= 10.0 * (1.0 - 1e-9))
+        .unwrap_or(15)
 }
 
 /// A CSV file that gets whole rows appended and flushed, so a killed run leaves only
@@ -144,26 +237,57 @@ impl CsvLog {
     }
 }
 
-/// The `dp` column of a `pressure_drop.csv` (`t,dp`).
-pub fn read_pressure_drop(path: &Path) -> Result<Vec<f64>, SimError> {
+/// A run's pressure-drop series (`pressure_drop.csv`): bed time (s) and Δp (Pa).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Series {
+    /// Bed time of each row (s), increasing.
+    pub t: Vec<f64>,
+    /// Δp of each row (Pa).
+    pub dp: Vec<f64>,
+}
+
+/// Reads `pressure_drop.csv` (`t,dp`); refuses, naming the line, a row that is not two
+/// finite numbers or whose time does not increase.
+pub fn read_pressure_drop(path: &Path) -> Result<Series, SimError> {
     let file = std::fs::File::open(path).map_err(io_err(path))?;
-    let mut dp = Vec::new();
+    let mut s = Series::default();
     for (n, line) in std::io::BufReader::new(file).lines().enumerate().skip(1) {
         let line = line.map_err(io_err(path))?;
-        let v = line
+        let bad = |why: &str| SimError::Io {
+            path: path.display().to_string(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("line {}: '{}' {why}", n + 1, clip(&line)),
+            ),
+        };
+        let v: Vec<f64> = line
             .split(',')
-            .nth(1)
-            .and_then(|x| x.parse::<f64>().ok())
-            .ok_or_else(|| SimError::Io {
-                path: path.display().to_string(),
-                source: std::io::Error::new(
-                    std::io::ErrorKind::InvalidData,
-                    format!("line {}: '{line}' is not t,dp", n + 1),
-                ),
-            })?;
-        dp.push(v);
+            .map(str::parse)
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad("is not t,dp"))?;
+        if v.len() != 2 || !v.iter().all(|x| x.is_finite()) {
+            return Err(bad("is not two finite numbers t,dp"));
+        }
+        if s.t.last().is_some_and(|&t| v[0] <= t) {
+            return Err(bad("does not come after the row before it"));
+        }
+        s.t.push(v[0]);
+        s.dp.push(v[1]);
     }
-    Ok(dp)
+    Ok(s)
+}
+
+/// Columns `t` (0) and `col` of a `diagnostics.csv`, skipping rows without that column.
+pub fn read_diagnostics_column(path: &Path, col: usize) -> Result<Vec<(f64, f64)>, SimError> {
+    let text = std::fs::read_to_string(path).map_err(io_err(path))?;
+    Ok(text
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let v: Vec<f64> = l.split(',').filter_map(|x| x.parse().ok()).collect();
+            (v.len() > col && v[0].is_finite() && v[col].is_finite()).then(|| (v[0], v[col]))
+        })
+        .collect())
 }
 
 /// The run's summary, written as `summary.json`.
@@ -173,8 +297,13 @@ pub struct Summary {
     pub dp_mean_pa: f64,
     /// Its standard deviation (Pa).
     pub dp_std_pa: f64,
-    /// Dominant fluctuation frequency (Hz), 0.5–20 Hz band; null if none.
+    /// Dominant fluctuation frequency (Hz), 0.5–20 Hz band; null if none (see
+    /// `frequency_note`).
     pub frequency_hz: Option<f64>,
+    /// Spectral resolution of the frequency (Hz): 1 / the Welch segment's length.
+    pub frequency_resolution_hz: Option<f64>,
+    /// Why there is no frequency, or what limits it.
+    pub frequency_note: String,
     /// Start of the statistics window (s).
     pub t_startup: f64,
     /// Bed time reached (s).
@@ -189,6 +318,9 @@ pub struct Summary {
     pub bed_weight_pa: f64,
     /// DEM sub-steps per fluid step.
     pub dem_substeps: usize,
+    /// Where the packed bed came from (a prepared bed file, or `--bed FILE` with its
+    /// hash).
+    pub bed_source: String,
     /// The scene that ran.
     pub scene: Scene,
 }

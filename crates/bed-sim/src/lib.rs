@@ -1,30 +1,72 @@
-//! A fluidized-bed scene and its coupled time loop (the seed's §2.4, §3.1, §3.4).
+//! What a fluidized-bed run is: the scene, the bed's preparation and measures, the
+//! coupled CFD–DEM time loop (the seed's §2.4, §3.1, §3.4), the run folder with its
+//! outputs, checkpoints and resumes, the cost of a run, and the statistics of its
+//! pressure drop. "The seed" is the paper this workspace reproduces (Ku et al.,
+//! "Influence of drag force correlations on periodic fluidization behavior in
+//! Eulerian-Lagrangian simulation of a bubbling fluidized bed"); `Scene::default()` is
+//! its bed (Tables 2–3).
+//!
+//! Main types and functions:
+//! - [`Scene`] (TOML, validated by tables of key/value/range rows), [`Scene::set`] for
+//!   any dotted key, [`Overrides`], [`Scene::cost`] with [`cost::LIMITS`];
+//! - [`prepare`] / [`prepared_bed`] / [`bed_from_file`] give a [`PackedBed`];
+//!   [`bed::measure`] its height and porosity;
+//! - [`Simulation`]: one coupled step at a time, [`SimState`] for checkpoints;
+//! - [`run_scene`] / [`resume_run`]: a whole run into a folder ([`layout`] lists its
+//!   files), resumable bit for bit;
+//! - [`analysis`]: mean, standard deviation and the dominant frequency (or why there is
+//!   none) of Δp.
+//!
+//! It re-exports what its API takes and returns ([`Par`], [`Particles`],
+//! [`ContactLaw`], [`DragModel`], [`Inlet`], …), so a program running scenes needs
+//! bed-sim alone.
 //!
 //! ```no_run
-//! use bed_sim::{Scene, Simulation, prepare};
-//! let scene = Scene::default();                       // the seed's Tsuji bed
-//! let bed = prepare(&scene, dem_contact::Par::Seq)?;  // §3.1: settle with no gas
-//! let mut sim = Simulation::try_new(&scene, bed.particles, dem_contact::Par::Seq)?;
+//! use bed_sim::{Par, Scene, Simulation, prepare};
+//! let scene = Scene::default();               // the seed's Tsuji bed
+//! let bed = prepare(&scene, Par::Seq)?;       // §3.1: settle with no gas
+//! let mut sim = Simulation::try_new(&scene, bed.particles, Par::Seq)?;
 //! for _ in 0..1000 {
 //!     let d = sim.step()?;
 //!     println!("{} {}", d.t, d.dp);
 //! }
 //! # Ok::<(), bed_sim::SimError>(())
 //! ```
+//!
+//! How to add an output: write it from `run.rs` (the `drive` loop, or at the end)
+//! through `io::write_atomic` or a `CsvLog`; add its file name to
+//! [`layout::RUN_FILES`]; if a resumed run must continue it, record what it holds in the
+//! checkpoint's progress (and bump the checkpoint version) and check it in
+//! [`resume_run`] before anything is changed; give its interval an `[output]` key with a
+//! validation row; test it in `tests/cli.rs` from a real run. docs/bed-sim.md has the
+//! details.
 
 pub mod analysis;
+pub mod bed;
+mod checkpoint;
+pub mod cost;
 pub mod io;
+mod keys;
+pub mod layout;
+mod overrides;
 mod run;
 mod scene;
 mod sim;
+mod validate;
 pub mod vtk;
 
-pub use run::{CHECKPOINT, prepared_bed, resume_run, run_scene};
+pub use dem_contact::{ContactLaw, Dimension, Integrator, Par, Particles};
+pub use drag_correlations::DragModel;
+pub use fv_gas::Inlet;
+pub use layout::CHECKPOINT;
+pub use overrides::Overrides;
+pub use run::{PackedBed, bed_from_file, prepared_bed, resume_run, run_scene};
 pub use scene::{
-    BedSpec, DemSpec, GasSpec, GridSpec, PRESETS, ParticleSpec, PreparationSpec, Scene, SceneError,
-    TimeSpec,
+    BedSpec, DemSpec, GasSpec, GridSpec, OutputSpec, PRESETS, ParticleSpec, PreparationSpec, Scene,
+    SceneError, TimeSpec,
 };
 pub use sim::{Diagnostics, PreparedBed, SimState, Simulation, in_id_order, prepare};
+pub use validate::{MAX_CELLS, MAX_INLET_VELOCITY, MAX_INLETS, MAX_PARTICLES};
 
 /// Errors of a simulation, with the context a user needs.
 #[derive(Debug, thiserror::Error)]
@@ -51,8 +93,8 @@ pub enum SimError {
         /// The error.
         source: Box<SimError>,
     },
-    /// A state turned non-finite.
-    #[error("non-finite {what} at fluid step {step} (t = {t:.6} s); likely cause: {cause}")]
+    /// A state turned non-finite or impossible (a particle outside the bed).
+    #[error("{what} at fluid step {step} (t = {t:.6} s); likely cause: {cause}")]
     NonFinite {
         /// Fluid step.
         step: u64,
@@ -63,6 +105,18 @@ pub enum SimError {
         /// The likely cause.
         cause: &'static str,
     },
+    /// A run folder that cannot be used as asked (it holds another run, its files do
+    /// not belong to its checkpoint, it is a file).
+    #[error("{path}: {why}")]
+    RunFolder {
+        /// The folder or file.
+        path: String,
+        /// What is wrong, and what to do.
+        why: String,
+    },
+    /// The estimated cost of a run is over a limit (see [`cost`]).
+    #[error("{0}")]
+    TooCostly(String),
     /// Reading or writing a file.
     #[error("{path}: {source}")]
     Io {

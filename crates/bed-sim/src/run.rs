@@ -1,52 +1,25 @@
-//! Running a scene to its end with output files.
+//! Running a scene to its end with output files, and resuming a stopped run.
 
-use crate::analysis::{dominant_frequency, mean_std};
+use crate::analysis::{frequency_estimate, mean_std};
+use crate::checkpoint::{self, Body, Progress};
 use crate::io::{
-    CsvLog, Summary, io_err, read_pressure_drop, write_atomic, write_particles, write_summary,
+    CsvLog, Summary, io_err, read_particles, time_decimals, write_atomic, write_particles,
+    write_summary,
 };
+use crate::layout::{self, CHECKPOINT, DIAGNOSTICS, PRESSURE_DROP, SCENE};
 use crate::vtk::{write_gas_vti, write_particles_vtp, write_pvd};
-use crate::{Diagnostics, Scene, SimError, SimState, Simulation, in_id_order};
+use crate::{Diagnostics, Scene, SimError, Simulation, in_id_order};
 use dem_contact::{Par, Particles};
 use std::path::Path;
 use std::time::Instant;
 
-/// Name of the checkpoint file in a run's folder.
-pub const CHECKPOINT: &str = "checkpoint.bin";
-const MAGIC: &str = "fluidbed-checkpoint";
-/// 2: the DEM state lost its per-pair force buffer and incidence list.
-const VERSION: u32 = 2;
-
-/// Where a run stands besides the simulation state: what its outputs hold.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-struct Progress {
-    h0: f64,
-    h_02: Option<f64>,
-    wall_before: f64,
-    /// Bytes of `pressure_drop.csv` and `diagnostics.csv` at the checkpoint.
-    csv_len: [u64; 2],
-    /// `(t, file)` of the ParaView snapshots so far.
-    particle_snapshots: Vec<(f64, String)>,
-    gas_snapshots: Vec<(f64, String)>,
-    /// Height at t = 0 of each particle, by id.
-    initial_height: Vec<f64>,
-}
-
-/// The leading fields of every version of [`Checkpoint`], read first so that another
-/// version is named as such rather than reported unreadable.
-#[derive(serde::Deserialize)]
-struct Header {
-    magic: String,
-    version: u32,
-}
-
-#[derive(Debug, serde::Serialize, serde::Deserialize)]
-struct Checkpoint {
-    magic: String,
-    version: u32,
-    /// The scene as TOML (its tagged enums are not postcard-friendly).
-    scene: String,
-    sim: SimState,
-    progress: Progress,
+/// A packed bed to fluidize, with where it came from (recorded in `summary.json`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PackedBed {
+    /// The particles at rest.
+    pub particles: Particles,
+    /// Where they came from, e.g. `prepared runs/beds/bed-<key>.csv` or `file bed.csv`.
+    pub source: String,
 }
 
 struct Logs {
@@ -70,39 +43,32 @@ fn every_steps(every: f64, dt: f64) -> u64 {
     }
 }
 
-/// Runs `scene` from the `packed` bed to `scene.time.t_end`. With `out`, writes
-/// `pressure_drop.csv` (`t,dp`, every fluid step), `diagnostics.csv`
-/// (`t,dp,bed_height,kinetic_energy,mass_residual`), ParaView snapshots (`vtk/`,
-/// `particles.pvd`, `gas.pvd`), checkpoints (`checkpoint.bin`), `final_particles.csv`
-/// and `summary.json` there; rows are flushed whole as the run goes and on an error.
-/// `progress` sees every step.
+/// The CSV header of `pressure_drop.csv`.
+const DP_HEADER: &str = "t,dp";
+/// The CSV header of `diagnostics.csv`.
+const DIAG_HEADER: &str = "t,dp,bed_height,kinetic_energy,mass_residual";
+
+/// Runs `scene` from the packed `bed` to `scene.time.t_end`. With `out` (a folder
+/// prepared by [`layout::prepare_out_dir`]), writes `scene.toml`, `pressure_drop.csv`
+/// (`t,dp`, every fluid step), `diagnostics.csv`, ParaView snapshots (`vtk/`,
+/// `particles.pvd`, `gas.pvd`), checkpoints (`checkpoint.bin`, the first at t = 0),
+/// `final_particles.csv` and `summary.json`; rows are flushed whole as the run goes and
+/// on an error. `progress` sees every step.
 pub fn run_scene(
     scene: &Scene,
-    packed: Particles,
+    bed: PackedBed,
     out: Option<&Path>,
     par: Par,
     progress: impl FnMut(&Diagnostics, &Simulation),
 ) -> Result<Summary, SimError> {
+    let packed = bed.particles;
     let mut initial_height =
         vec![f64::NAN; packed.id.iter().map(|&i| i as usize + 1).max().unwrap_or(0)];
     for (i, &id) in packed.id.iter().enumerate() {
         initial_height[id as usize] = packed.pos[i][1];
     }
     let sim = Simulation::try_new(scene, packed, par)?;
-    let logs = match out {
-        Some(dir) => {
-            std::fs::create_dir_all(dir).map_err(io_err(dir))?;
-            Some(Logs {
-                dp: CsvLog::create(&dir.join("pressure_drop.csv"), "t,dp")?,
-                diag: CsvLog::create(
-                    &dir.join("diagnostics.csv"),
-                    "t,dp,bed_height,kinetic_energy,mass_residual",
-                )?,
-            })
-        }
-        None => None,
-    };
-    let prog = Progress {
+    let mut prog = Progress {
         h0: sim.bed_height(),
         h_02: None,
         wall_before: 0.0,
@@ -110,66 +76,178 @@ pub fn run_scene(
         particle_snapshots: Vec::new(),
         gas_snapshots: Vec::new(),
         initial_height,
+        bed_source: bed.source,
+    };
+    let logs = match out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+            write_atomic(&dir.join(SCENE), scene.to_toml())?;
+            let mut logs = Logs {
+                dp: CsvLog::create(&dir.join(PRESSURE_DROP), DP_HEADER)?,
+                diag: CsvLog::create(&dir.join(DIAGNOSTICS), DIAG_HEADER)?,
+            };
+            // A checkpoint at t = 0, so a run killed at any moment can be resumed.
+            checkpoint(dir, scene, &sim, &mut logs, &mut prog, 0.0)?;
+            Some(logs)
+        }
+        None => None,
     };
     drive(scene, sim, out, logs, prog, Vec::new(), progress)
 }
 
-/// Continues the run in `dir` from its checkpoint: the CSV files are cut back to where
-/// the checkpoint was taken, and the run goes on to the scene's `t_end` (or `t_end`,
+/// Continues the run in `dir` from its checkpoint to the scene's `t_end` (or `t_end`,
 /// to extend a finished run), giving bit for bit what a run never stopped would have.
+/// Everything is checked before any file is touched: the checkpoint (version,
+/// checksum), that it belongs to this folder (its scene equals `scene.toml`), and that
+/// the CSV files hold, up to the lengths recorded, exactly the rows of the checkpoint's
+/// time. Only then are the CSV files cut back to those lengths.
 pub fn resume_run(
     dir: &Path,
     t_end: Option<f64>,
     par: Par,
     progress: impl FnMut(&Diagnostics, &Simulation),
 ) -> Result<Summary, SimError> {
-    let path = dir.join(CHECKPOINT);
-    let bytes = std::fs::read(&path).map_err(io_err(&path))?;
-    let bad = |what: String| SimError::Io {
-        path: path.display().to_string(),
-        source: std::io::Error::new(std::io::ErrorKind::InvalidData, what),
-    };
-    let unreadable = |e: postcard::Error| bad(format!("not a readable checkpoint: {e}"));
-    let (head, _) = postcard::take_from_bytes::<Header>(&bytes).map_err(unreadable)?;
-    if head.magic != MAGIC || head.version != VERSION {
-        return Err(bad(format!(
-            "checkpoint format {} v{}, this build reads {MAGIC} v{VERSION}",
-            head.magic, head.version
-        )));
-    }
-    let ck: Checkpoint = postcard::from_bytes(&bytes).map_err(unreadable)?;
-    let mut scene = Scene::from_toml(&ck.scene)?;
+    let body = checkpoint::read(&dir.join(CHECKPOINT))?;
+    let mut scene = Scene::from_toml(&body.scene)?;
+    check_folder_scene(dir, &scene)?;
     if let Some(t) = t_end {
         scene.time.t_end = t;
         scene.validate()?;
     }
-    let sim = Simulation::restore(&scene, ck.sim, par)?;
-    let logs = Logs {
-        dp: CsvLog::resume(&dir.join("pressure_drop.csv"), ck.progress.csv_len[0])?,
-        diag: CsvLog::resume(&dir.join("diagnostics.csv"), ck.progress.csv_len[1])?,
-    };
-    let dp = read_pressure_drop(&dir.join("pressure_drop.csv"))?;
-    if dp.len() as u64 != sim.steps() {
-        return Err(bad(format!(
-            "pressure_drop.csv holds {} rows at the checkpoint's step {}",
-            dp.len(),
-            sim.steps()
-        )));
+    let t_ck = body.sim.time();
+    if scene.time.t_end < t_ck {
+        return Err(SimError::RunFolder {
+            path: dir.display().to_string(),
+            why: format!(
+                "--t-end {} s is before the checkpoint's time {t_ck} s",
+                scene.time.t_end
+            ),
+        });
     }
-    std::fs::remove_file(dir.join("summary.json")).ok();
+    let steps = body.sim.steps();
+    let fmt = time_decimals(scene.time.fluid_dt);
+    let dp_path = dir.join(PRESSURE_DROP);
+    let dp = check_csv_prefix(
+        &dp_path,
+        body.progress.csv_len[0],
+        steps,
+        t_ck,
+        fmt,
+        DP_HEADER,
+    )?
+    .into_iter()
+    .map(|row| row[1])
+    .collect();
+    let diag_rows = steps / scene.output.diagnostics_every;
+    let t_diag = (diag_rows * scene.output.diagnostics_every) as f64 * scene.time.fluid_dt;
+    let diag_path = dir.join(DIAGNOSTICS);
+    check_csv_prefix(
+        &diag_path,
+        body.progress.csv_len[1],
+        diag_rows,
+        t_diag,
+        fmt,
+        DIAG_HEADER,
+    )?;
+    let sim = Simulation::restore(&scene, body.sim, par)?;
+    // Everything checked: from here on the folder changes.
+    let logs = Logs {
+        dp: CsvLog::resume(&dp_path, body.progress.csv_len[0])?,
+        diag: CsvLog::resume(&diag_path, body.progress.csv_len[1])?,
+    };
+    write_atomic(&dir.join(SCENE), scene.to_toml())?;
+    match std::fs::remove_file(dir.join(layout::SUMMARY)) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(io_err(&dir.join(layout::SUMMARY))(e));
+        }
+        _ => {}
+    }
     drive(
         &scene,
         sim,
         Some(dir),
         Some(logs),
-        ck.progress,
+        body.progress,
         dp,
         progress,
     )
 }
 
+/// Refuses a checkpoint whose scene is not the folder's (`scene.toml`), `t_end` aside.
+fn check_folder_scene(dir: &Path, ck_scene: &Scene) -> Result<(), SimError> {
+    let path = dir.join(SCENE);
+    let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
+    let mut folder = Scene::from_toml(&text)?;
+    folder.time.t_end = ck_scene.time.t_end;
+    if folder == *ck_scene {
+        return Ok(());
+    }
+    let differ = crate::keys::differing_keys(&folder, ck_scene);
+    Err(SimError::RunFolder {
+        path: dir.display().to_string(),
+        why: format!(
+            "its checkpoint.bin belongs to another run: its scene differs from scene.toml in {}; nothing was changed",
+            differ.join(", ")
+        ),
+    })
+}
+
+/// Checks that `path` holds, in its first `len` bytes, `header` and then exactly `rows`
+/// whole numeric rows, the last of time `t` as written with `decimals`; returns the rows.
+fn check_csv_prefix(
+    path: &Path,
+    len: u64,
+    rows: u64,
+    t: f64,
+    decimals: usize,
+    header: &str,
+) -> Result<Vec<Vec<f64>>, SimError> {
+    let bad = |why: String| SimError::RunFolder {
+        path: path.display().to_string(),
+        why: format!("{why}; it does not belong to the checkpoint, nothing was changed"),
+    };
+    let bytes = std::fs::read(path).map_err(io_err(path))?;
+    if (bytes.len() as u64) < len {
+        return Err(bad(format!(
+            "{} bytes, shorter than the checkpoint's {len}",
+            bytes.len()
+        )));
+    }
+    let text = std::str::from_utf8(&bytes[..len as usize]).map_err(|_| bad("not text".into()))?;
+    if !text.ends_with('\n') || !text.starts_with(header) {
+        return Err(bad(format!(
+            "the checkpoint's length {len} is not at the end of a row"
+        )));
+    }
+    let data: Vec<&str> = text.lines().skip(1).collect();
+    if data.len() as u64 != rows {
+        return Err(bad(format!(
+            "{} rows before the checkpoint's length, expected {rows}",
+            data.len()
+        )));
+    }
+    let parsed = data
+        .iter()
+        .map(|l| {
+            l.split(',')
+                .map(str::parse::<f64>)
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|_| bad("a row that is not numbers".into()))?;
+    if let Some(last) = data.last() {
+        let want = format!("{t:.decimals$}");
+        if last.split(',').next() != Some(want.as_str()) {
+            return Err(bad(format!(
+                "its last row before the cut is '{last}', the checkpoint's time is {want} s"
+            )));
+        }
+    }
+    Ok(parsed)
+}
+
 fn snapshot(dir: &Path, sim: &Simulation, prog: &mut Progress) -> Result<(), SimError> {
-    let vtk = dir.join("vtk");
+    let vtk = dir.join(layout::VTK_DIR);
     std::fs::create_dir_all(&vtk).map_err(io_err(&vtk))?;
     let k = sim.steps();
     let (pf, gf) = (
@@ -184,8 +262,8 @@ fn snapshot(dir: &Path, sim: &Simulation, prog: &mut Progress) -> Result<(), Sim
     write_gas_vti(&dir.join(&gf), sim.gas())?;
     prog.particle_snapshots.push((sim.time(), pf));
     prog.gas_snapshots.push((sim.time(), gf));
-    write_pvd(&dir.join("particles.pvd"), &prog.particle_snapshots)?;
-    write_pvd(&dir.join("gas.pvd"), &prog.gas_snapshots)
+    write_pvd(&dir.join(layout::PARTICLES_PVD), &prog.particle_snapshots)?;
+    write_pvd(&dir.join(layout::GAS_PVD), &prog.gas_snapshots)
 }
 
 fn checkpoint(
@@ -199,15 +277,12 @@ fn checkpoint(
     logs.flush()?;
     prog.csv_len = [logs.dp.written(), logs.diag.written()];
     prog.wall_before = wall;
-    let ck = Checkpoint {
-        magic: MAGIC.into(),
-        version: VERSION,
+    let body = Body {
         scene: scene.to_toml(),
         sim: sim.state(),
         progress: prog.clone(),
     };
-    let bytes = postcard::to_allocvec(&ck).expect("a checkpoint serialises");
-    write_atomic(&dir.join(CHECKPOINT), bytes)
+    checkpoint::write(&dir.join(CHECKPOINT), &body)
 }
 
 /// The time loop shared by fresh and resumed runs.
@@ -225,6 +300,7 @@ fn drive(
     let n_steps = (scene.time.t_end / dt).round() as u64;
     let vtk_every = every_steps(scene.output.vtk_every, dt);
     let ck_every = every_steps(scene.output.checkpoint_every, dt);
+    let decimals = time_decimals(dt);
     let wall_start = prog.wall_before;
     let wall = || wall_start + started.elapsed().as_secs_f64();
     if let Some(dir) = out
@@ -247,10 +323,10 @@ fn drive(
             prog.h_02 = Some(sim.bed_height() / prog.h0 - 1.0);
         }
         if let (Some(dir), Some(l)) = (out, logs.as_mut()) {
-            l.dp.row(format_args!("{:.6},{}", d.t, d.dp));
+            l.dp.row(format_args!("{:.decimals$},{}", d.t, d.dp));
             if k % scene.output.diagnostics_every == 0 {
                 l.diag.row(format_args!(
-                    "{:.6},{},{},{},{:e}",
+                    "{:.decimals$},{},{},{},{:e}",
                     d.t,
                     d.dp,
                     sim.bed_height(),
@@ -278,47 +354,78 @@ fn drive(
     if let (Some(dir), Some(l)) = (out, logs.as_mut()) {
         checkpoint(dir, scene, &sim, l, &mut prog, wall_seconds)?;
     }
-    let skip = (scene.time.t_startup / dt).round() as usize;
-    let window = &dp[skip.min(dp.len())..];
-    let (dp_mean_pa, dp_std_pa) = mean_std(window);
-    let p = sim.world().particles();
-    let weight: f64 = p.mass.iter().sum::<f64>() * 9.81 / (scene.bed.width * scene.bed.thickness);
-    let summary = Summary {
-        dp_mean_pa,
-        dp_std_pa,
-        frequency_hz: dominant_frequency(window, dt, 0.5, 20.0),
-        t_startup: scene.time.t_startup,
-        t_end: sim.time(),
-        wall_seconds,
-        bed_height_initial: prog.h0,
-        expansion_at_0_2_s: prog.h_02,
-        bed_weight_pa: weight,
-        dem_substeps: sim.substeps(),
-        scene: scene.clone(),
-    };
+    let summary = summarise(scene, &sim, &prog, &dp, wall_seconds);
     if let Some(dir) = out {
-        write_particles(&dir.join("final_particles.csv"), &in_id_order(p))?;
-        write_summary(&dir.join("summary.json"), &summary)?;
+        let p = sim.world().particles();
+        write_particles(&dir.join(layout::FINAL_PARTICLES), &in_id_order(p))?;
+        write_summary(&dir.join(layout::SUMMARY), &summary)?;
     }
     Ok(summary)
 }
 
+fn summarise(scene: &Scene, sim: &Simulation, prog: &Progress, dp: &[f64], wall: f64) -> Summary {
+    let dt = scene.time.fluid_dt;
+    let skip = (scene.time.t_startup / dt).round() as usize;
+    let window = &dp[skip.min(dp.len())..];
+    let (dp_mean_pa, dp_std_pa) = mean_std(window);
+    let p = sim.world().particles();
+    let g = crate::scene::GRAVITY[1].abs();
+    let weight: f64 = p.mass.iter().sum::<f64>() * g / (scene.bed.width * scene.bed.thickness);
+    let freq = frequency_estimate(window, dt);
+    Summary {
+        dp_mean_pa,
+        dp_std_pa,
+        frequency_hz: freq.frequency_hz,
+        frequency_resolution_hz: freq.resolution_hz,
+        frequency_note: freq.note,
+        t_startup: scene.time.t_startup,
+        t_end: sim.time(),
+        wall_seconds: wall,
+        bed_height_initial: prog.h0,
+        expansion_at_0_2_s: prog.h_02,
+        bed_weight_pa: weight,
+        dem_substeps: sim.substeps(),
+        bed_source: prog.bed_source.clone(),
+        scene: scene.clone(),
+    }
+}
+
 /// The prepared bed of `scene` from `beds_dir`, or prepared now and saved there as
 /// `bed-<key>.csv`, keyed by [`Scene::bed_key`]: every run of that scene starts from the
-/// same bed. Returns the particles and whether they were prepared now.
+/// same bed. Returns the bed and whether it was prepared now.
 pub fn prepared_bed(
     scene: &Scene,
     beds_dir: &Path,
     par: Par,
-) -> Result<(Particles, bool), SimError> {
+) -> Result<(PackedBed, bool), SimError> {
     let path = beds_dir.join(format!("bed-{}.csv", scene.bed_key()));
+    let source = format!("prepared {}", path.display());
     if path.exists() {
-        return Ok((
-            crate::io::read_particles(&path, scene.particles.density)?,
-            false,
-        ));
+        let particles = read_particles(&path, scene)?;
+        return Ok((PackedBed { particles, source }, false));
     }
     let bed = crate::prepare(scene, par)?;
     write_particles(&path, &bed.particles)?;
-    Ok((bed.particles, true))
+    Ok((
+        PackedBed {
+            particles: bed.particles,
+            source,
+        },
+        true,
+    ))
+}
+
+/// A packed bed from a file written by [`write_particles`] (`fluidbed prepare`), checked
+/// against `scene` (see [`read_particles`]).
+pub fn bed_from_file(path: &Path, scene: &Scene) -> Result<PackedBed, SimError> {
+    let particles = read_particles(path, scene)?;
+    let bytes = std::fs::read(path).map_err(io_err(path))?;
+    Ok(PackedBed {
+        particles,
+        source: format!(
+            "file {} (fnv1a {:016x})",
+            path.display(),
+            checkpoint::fnv1a(&bytes)
+        ),
+    })
 }

@@ -1,11 +1,13 @@
 //! The scene: every parameter of the seed's Tables 2–3 and every knob of the crates,
 //! read from TOML. The seed's Tsuji-type bed is [`Scene::default`].
 
-use coupling::{CouplingSettings, Formulation, Interpolation, PorosityScheme};
+use coupling::CouplingSettings;
 use dem_contact::{ContactLaw, Dimension, Integrator};
-use drag_correlations::DragModel;
 use fv_gas::{Convection, Inlet, PressureForm};
 use serde::{Deserialize, Serialize};
+
+/// Gravity (m/s²): 9.81 along −y, for the gas, the particles and the bed weight.
+pub const GRAVITY: [f64; 3] = [0.0, -9.81, 0.0];
 
 /// A whole simulation set-up. Units SI.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -141,6 +143,23 @@ pub struct ParticleSpec {
     pub seed: u64,
 }
 
+impl ParticleSpec {
+    /// The spec of a DEM lattice (the seed's bed is `Lattice::seed_bed()`, its one
+    /// source).
+    #[must_use]
+    pub fn from_lattice(l: &dem_contact::bed::Lattice) -> Self {
+        Self {
+            nx: l.nx,
+            ny: l.ny,
+            spacing: l.spacing,
+            diameter: 2.0 * l.radius,
+            density: l.density,
+            jitter: l.jitter,
+            seed: l.seed,
+        }
+    }
+}
+
 /// DEM numerics.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -211,15 +230,7 @@ impl Default for Scene {
                 pressure_form: None,
             },
             inlets: vec![Inlet::new(0.07, 0.08, 48.0)],
-            particles: ParticleSpec {
-                nx: 30,
-                ny: 80,
-                spacing: 0.005,
-                diameter: 0.004,
-                density: 2700.0,
-                jitter: 0.0004,
-                seed: 15_485_863,
-            },
+            particles: ParticleSpec::from_lattice(&dem_contact::bed::Lattice::seed_bed()),
             contact: ContactLaw::seed(),
             dem: DemSpec {
                 dimension: Dimension::Planar,
@@ -227,13 +238,7 @@ impl Default for Scene {
                 steps_per_collision: 20.0,
                 skin_fraction: 0.25,
             },
-            coupling: CouplingSettings {
-                drag: DragModel::Gidaspow,
-                porosity: PorosityScheme::CloudInCell,
-                eps_min: 0.3,
-                interpolation: Interpolation::Linear,
-                formulation: Formulation::Seed,
-            },
+            coupling: CouplingSettings::default(),
             time: TimeSpec {
                 fluid_dt: 1e-5,
                 t_end: 3.0,
@@ -256,6 +261,14 @@ pub enum SceneError {
     /// TOML that does not parse or does not fit the scene (line and column included).
     #[error("scene file: {0}")]
     Parse(String),
+    /// A key that a scene does not have.
+    #[error("unknown scene key '{key}'; valid keys: {}", valid.join(", "))]
+    UnknownKey {
+        /// The key given.
+        key: String,
+        /// Every key the scene has, dotted.
+        valid: Vec<String>,
+    },
     /// A value out of range.
     #[error("{key} = {value} is out of range: {allowed}")]
     Range {
@@ -266,23 +279,6 @@ pub enum SceneError {
         /// The allowed range and why.
         allowed: String,
     },
-}
-
-fn range(
-    ok: bool,
-    key: &'static str,
-    value: impl std::fmt::Display,
-    allowed: impl Into<String>,
-) -> Result<(), SceneError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(SceneError::Range {
-            key,
-            value: value.to_string(),
-            allowed: allowed.into(),
-        })
-    }
 }
 
 /// Names of the speed–accuracy presets of [`Scene::preset`].
@@ -328,9 +324,30 @@ impl Scene {
 
     /// Parses TOML (unknown keys refused) and validates.
     pub fn from_toml(text: &str) -> Result<Self, SceneError> {
-        let s: Scene = toml::from_str(text).map_err(|e| SceneError::Parse(e.to_string()))?;
+        let s: Scene =
+            toml::from_str(text).map_err(|e| SceneError::Parse(clip_lines(&e.to_string())))?;
         s.validate()?;
         Ok(s)
+    }
+
+    /// Sets one key given by its dotted name (`contact.k_n`, `coupling.drag.model`,
+    /// `time.t_end`, `inlets.0.velocity`) to `value`, written as in a scene file (a
+    /// number, a string with or without quotes, `true`/`false`), then validates the
+    /// scene. An unknown key is refused with the list of valid keys.
+    pub fn set(&mut self, key: &str, value: &str) -> Result<(), SceneError> {
+        let mut doc = toml::Value::try_from(&*self).expect("a scene serialises");
+        let slot = crate::keys::lookup(&mut doc, key).ok_or_else(|| SceneError::UnknownKey {
+            key: key.to_string(),
+            valid: crate::keys::leaf_keys(&toml::Value::try_from(&*self).expect("serialises")),
+        })?;
+        *slot = crate::keys::parse_like(slot, value).map_err(|why| SceneError::Range {
+            key: "--set",
+            value: format!("{key}={value}"),
+            allowed: why,
+        })?;
+        let text = toml::to_string(&doc).expect("a TOML table serialises");
+        *self = Scene::from_toml(&text)?;
+        Ok(())
     }
 
     /// The scene as TOML.
@@ -339,235 +356,20 @@ impl Scene {
         toml::to_string_pretty(self).expect("a scene serialises")
     }
 
-    /// Checks every value's range and the consistency of the geometry.
-    pub fn validate(&self) -> Result<(), SceneError> {
-        let b = &self.bed;
-        for (key, v) in [
-            ("bed.width", b.width),
-            ("bed.height", b.height),
-            ("bed.thickness", b.thickness),
-        ] {
-            range(v.is_finite() && v > 0.0, key, v, "> 0 m")?;
+    /// The start lattice of the particles, at mid thickness.
+    #[must_use]
+    pub fn lattice(&self) -> dem_contact::bed::Lattice {
+        let ps = &self.particles;
+        dem_contact::bed::Lattice {
+            nx: ps.nx,
+            ny: ps.ny,
+            spacing: ps.spacing,
+            z: 0.5 * self.bed.thickness,
+            radius: 0.5 * ps.diameter,
+            density: ps.density,
+            jitter: ps.jitter,
+            seed: ps.seed,
         }
-        let g = &self.grid;
-        range(
-            (1..=4096).contains(&g.nx),
-            "grid.nx",
-            g.nx,
-            "1 to 4096 cells",
-        )?;
-        range(
-            (1..=4096).contains(&g.ny),
-            "grid.ny",
-            g.ny,
-            "1 to 4096 cells",
-        )?;
-        let p = &self.particles;
-        range(
-            p.diameter.is_finite() && p.diameter > 0.0,
-            "particles.diameter",
-            p.diameter,
-            "> 0 m",
-        )?;
-        range(
-            p.density.is_finite() && p.density > 0.0,
-            "particles.density",
-            p.density,
-            "> 0 kg/m^3",
-        )?;
-        range(
-            p.nx * p.ny > 0,
-            "particles.nx",
-            p.nx * p.ny,
-            "at least one particle",
-        )?;
-        range(
-            p.spacing >= p.diameter,
-            "particles.spacing",
-            p.spacing,
-            format!(
-                ">= the diameter {} m, so that the start lattice has no overlaps",
-                p.diameter
-            ),
-        )?;
-        range(
-            p.jitter >= 0.0 && p.jitter < 0.5 * (p.spacing - p.diameter) + 1e-15,
-            "particles.jitter",
-            p.jitter,
-            format!(
-                "in [0, (spacing - diameter)/2 = {}] m, so no two spheres start overlapping",
-                0.5 * (p.spacing - p.diameter)
-            ),
-        )?;
-        let need_w = p.nx as f64 * p.spacing;
-        range(
-            need_w <= b.width * (1.0 + 1e-12),
-            "particles.nx",
-            p.nx,
-            format!("the lattice is {need_w} m wide; the bed is {} m", b.width),
-        )?;
-        let need_h = p.ny as f64 * p.spacing;
-        range(
-            need_h <= b.height,
-            "particles.ny",
-            p.ny,
-            format!("the lattice is {need_h} m high; the bed is {} m", b.height),
-        )?;
-        range(
-            p.diameter <= b.thickness * (1.0 + 1e-12),
-            "particles.diameter",
-            p.diameter,
-            format!(
-                "<= bed.thickness {} m (a sphere must fit through the thickness)",
-                b.thickness
-            ),
-        )?;
-        let (dx, dy) = (b.width / g.nx as f64, b.height / g.ny as f64);
-        range(
-            dx.min(dy) >= p.diameter,
-            "grid.nx/ny",
-            format!("{dx:.4} x {dy:.4} m cells"),
-            format!(
-                "cells at least one particle diameter ({} m) across: the volume-averaged equations need several particles per cell (Wang et al. 2009 recommend about 3 d)",
-                p.diameter
-            ),
-        )?;
-        for inlet in &self.inlets {
-            range(
-                inlet.x_min >= 0.0 && inlet.x_max <= b.width && inlet.x_min < inlet.x_max,
-                "inlets.x_min/x_max",
-                format!("[{}, {}]", inlet.x_min, inlet.x_max),
-                format!(
-                    "0 <= x_min < x_max <= bed.width = {} m (the orifice must lie on the bottom wall)",
-                    b.width
-                ),
-            )?;
-            let face_centres = (0..g.nx).filter(|&i| {
-                let x = (i as f64 + 0.5) * dx;
-                x >= inlet.x_min && x <= inlet.x_max
-            });
-            range(
-                face_centres.count() > 0,
-                "inlets.x_min/x_max",
-                format!("[{}, {}]", inlet.x_min, inlet.x_max),
-                format!("an inlet must cover at least one cell centre ({dx} m cells)"),
-            )?;
-            range(
-                inlet.velocity.is_finite() && inlet.velocity >= 0.0,
-                "inlets.velocity",
-                inlet.velocity,
-                ">= 0 m/s",
-            )?;
-        }
-        let gs = &self.gas;
-        range(
-            gs.temperature > 0.0,
-            "gas.temperature",
-            gs.temperature,
-            "> 0 K",
-        )?;
-        range(
-            gs.outlet_pressure > 0.0,
-            "gas.outlet_pressure",
-            gs.outlet_pressure,
-            "> 0 Pa (absolute)",
-        )?;
-        range(
-            gs.molar_mass > 0.0,
-            "gas.molar_mass",
-            gs.molar_mass,
-            "> 0 kg/mol",
-        )?;
-        range(
-            gs.viscosity > 0.0,
-            "gas.viscosity",
-            gs.viscosity,
-            "> 0 Pa s",
-        )?;
-        range(
-            (1..=10).contains(&gs.correctors),
-            "gas.correctors",
-            gs.correctors,
-            "1 to 10",
-        )?;
-        let d = &self.dem;
-        range(
-            d.steps_per_collision >= 5.0,
-            "dem.steps_per_collision",
-            d.steps_per_collision,
-            ">= 5 (t_c/5 is the stability limit)",
-        )?;
-        range(
-            d.skin_fraction > 0.0 && d.skin_fraction <= 2.0,
-            "dem.skin_fraction",
-            d.skin_fraction,
-            "(0, 2]",
-        )?;
-        self.contact.prepare().map_err(|e| SceneError::Range {
-            key: "contact",
-            value: format!("{:?}", self.contact),
-            allowed: e.to_string(),
-        })?;
-        let c = &self.coupling;
-        range(
-            c.eps_min > 0.0 && c.eps_min < 1.0,
-            "coupling.eps_min",
-            c.eps_min,
-            "(0, 1)",
-        )?;
-        let t = &self.time;
-        range(
-            t.fluid_dt > 0.0 && t.fluid_dt <= 1e-3,
-            "time.fluid_dt",
-            t.fluid_dt,
-            "(0, 1e-3] s",
-        )?;
-        range(t.t_end > 0.0, "time.t_end", t.t_end, "> 0 s")?;
-        range(
-            t.t_startup >= 0.0 && t.t_startup < t.t_end,
-            "time.t_startup",
-            t.t_startup,
-            format!("[0, t_end = {})", t.t_end),
-        )?;
-        let o = &self.output;
-        range(
-            o.diagnostics_every >= 1,
-            "output.diagnostics_every",
-            o.diagnostics_every,
-            ">= 1 fluid step",
-        )?;
-        range(
-            o.flush_every >= 1,
-            "output.flush_every",
-            o.flush_every,
-            ">= 1 fluid step",
-        )?;
-        range(
-            o.vtk_every >= 0.0,
-            "output.vtk_every",
-            o.vtk_every,
-            ">= 0 s (0: no snapshots)",
-        )?;
-        range(
-            o.checkpoint_every >= 0.0,
-            "output.checkpoint_every",
-            o.checkpoint_every,
-            ">= 0 s (0: only a final checkpoint)",
-        )?;
-        let pr = &self.preparation;
-        range(
-            pr.ke_threshold > 0.0,
-            "preparation.ke_threshold",
-            pr.ke_threshold,
-            "> 0 J",
-        )?;
-        range(
-            pr.t_max > pr.t_min && pr.t_min >= 0.0,
-            "preparation.t_max",
-            pr.t_max,
-            format!("> t_min = {}", pr.t_min),
-        )?;
-        Ok(())
     }
 
     /// Gas density from the ideal gas law at the outlet pressure and temperature.
@@ -598,4 +400,20 @@ impl Scene {
         }
         format!("{h:016x}")
     }
+}
+
+/// Cuts every line of a message to 200 characters, so that a huge line of a scene file
+/// is not echoed back whole.
+fn clip_lines(msg: &str) -> String {
+    msg.lines()
+        .map(|l| {
+            if l.chars().count() > 200 {
+                let cut: String = l.chars().take(200).collect();
+                format!("{cut}… ({} characters)", l.chars().count())
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }

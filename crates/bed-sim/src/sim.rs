@@ -1,8 +1,8 @@
 //! The coupled time loop (seed §2.4) and bed preparation (§3.1).
 
+use crate::bed::{measure, settle};
 use crate::{Scene, SimError};
 use coupling::{Coupler, Formulation, ParticleFluid};
-use dem_contact::bed::{Lattice, measure, settle};
 use dem_contact::{Par, Particles, Wall, World, WorldSettings};
 use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, PressureForm, Top};
 
@@ -33,7 +33,8 @@ pub struct PreparedBed {
 
 fn world_settings(scene: &Scene) -> WorldSettings {
     let mut s = WorldSettings::new(scene.contact, scene.dem.dimension)
-        .with_integrator(scene.dem.integrator);
+        .with_integrator(scene.dem.integrator)
+        .with_gravity(crate::scene::GRAVITY);
     s.skin_fraction = scene.dem.skin_fraction;
     s
 }
@@ -56,17 +57,7 @@ fn set_dem_dt(world: &mut World, scene: &Scene) -> Result<usize, SimError> {
 
 /// The seed's bed preparation: the lattice falls with no gas until settled.
 pub fn prepare(scene: &Scene, par: Par) -> Result<PreparedBed, SimError> {
-    let ps = &scene.particles;
-    let lattice = Lattice {
-        nx: ps.nx,
-        ny: ps.ny,
-        spacing: ps.spacing,
-        z: 0.5 * scene.bed.thickness,
-        radius: 0.5 * ps.diameter,
-        density: ps.density,
-        jitter: ps.jitter,
-        seed: ps.seed,
-    };
+    let lattice = scene.lattice();
     let mut world = World::try_new(lattice.build()?, walls(scene), world_settings(scene))?;
     set_dem_dt(&mut world, scene)?;
     let pr = &scene.preparation;
@@ -126,6 +117,20 @@ pub struct SimState {
     forces: Vec<[f64; 3]>,
     t: f64,
     steps: u64,
+}
+
+impl SimState {
+    /// Bed time of the state (s).
+    #[must_use]
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Fluid steps taken.
+    #[must_use]
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
 }
 
 impl Simulation {
@@ -193,11 +198,11 @@ impl Simulation {
         let settings = GasSettings {
             rho: scene.gas_density(),
             mu: scene.gas.viscosity,
-            gravity: [0.0, -9.81, 0.0],
+            gravity: crate::scene::GRAVITY,
             pressure_form,
             convection: scene.gas.convection,
             correctors: scene.gas.correctors,
-            max_courant: 0.5,
+            ..GasSettings::air()
         };
         let bc = Boundaries {
             inlets: scene.inlets.clone(),
@@ -251,6 +256,17 @@ impl Simulation {
                 .particle_fluid(&self.gas, &self.eps, p, &mut self.pf);
             self.coupler.exchange(&self.gas, &self.pf, p, &mut self.ex);
         }
+        if let Some(c) = self.ex.implicit.iter().position(|a| !a.is_finite()) {
+            return Err(SimError::NonFinite {
+                step: self.steps,
+                t: self.t,
+                what: format!(
+                    "non-finite drag coefficient of gas cell {c} ({:?})",
+                    self.gas.grid().ijk(c)
+                ),
+                cause: "particles packed far denser than a bed (overlapping, from a bed file?) or a gas speed out of range: check the bed file, inlets.velocity, coupling.eps_min and time.fluid_dt",
+            });
+        }
         let report = if self.scene.time.adaptive_gas_dt {
             self.gas.step_adaptive(dt, &self.eps, &self.ex)
         } else {
@@ -267,7 +283,7 @@ impl Simulation {
                 step: self.steps,
                 t: self.t,
                 what: format!(
-                    "drag force on particle id {} at {:?} (porosity there {}, gas velocity {:?})",
+                    "non-finite drag force on particle id {} at {:?} (porosity there {}, gas velocity {:?})",
                     self.world.particles().id[i],
                     self.world.particles().pos[i],
                     self.pf.eps[i],
@@ -279,14 +295,42 @@ impl Simulation {
         self.world
             .advance(self.substeps as u64, self.par)
             .map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
-        self.t += dt;
+        self.check_inside()?;
         self.steps += 1;
+        // From the step count, not summed, so that a time is the same however reached.
+        self.t = self.steps as f64 * dt;
         Ok(Diagnostics {
             t: self.t,
             dp: self.pressure_drop(),
             mass_residual: report.mass_residual,
             gas_substeps: report.substeps,
         })
+    }
+
+    /// Refuses to go on with a particle outside the bed (one the walls could not hold:
+    /// a step too long for its speed), naming it.
+    fn check_inside(&self) -> Result<(), SimError> {
+        let b = &self.scene.bed;
+        let size = [b.width, b.height, b.thickness];
+        let p = self.world.particles();
+        let outside = (0..p.len()).find(|&i| {
+            (0..3).any(|d| {
+                let x = p.pos[i][d];
+                x.is_nan() || x < -p.radius[i] || x > size[d] + p.radius[i]
+            })
+        });
+        match outside {
+            None => Ok(()),
+            Some(i) => Err(SimError::NonFinite {
+                step: self.steps,
+                t: self.t,
+                what: format!(
+                    "particle id {} at {:?} m is outside the bed, moving at {:?} m/s",
+                    p.id[i], p.pos[i], p.vel[i]
+                ),
+                cause: "a particle too fast for the DEM step went through a wall: check the bed file's velocities, inlets.velocity and dem.steps_per_collision",
+            }),
+        }
     }
 
     /// Mean gas pressure of the bottom row of cells minus that of the top row (Pa).
@@ -298,7 +342,7 @@ impl Simulation {
         row(0) - row(g.n[1] - 1)
     }
 
-    /// Mean of the column tops of the bed (m), as [`dem_contact::bed::measure`].
+    /// Mean of the column tops of the bed (m), as [`crate::bed::measure`].
     #[must_use]
     pub fn bed_height(&self) -> f64 {
         measure(
@@ -306,7 +350,7 @@ impl Simulation {
             self.scene.bed.width,
             self.scene.bed.thickness,
         )
-        .height_surface
+        .map_or(0.0, |m| m.height_surface)
     }
 
     /// Kinetic energy of the particles (J).

@@ -146,3 +146,18 @@ pub fn read_array(path: &Path, name: &str) -> Result<Vec<f64>, SimError> {
         })
         .collect()
 }
+
+/// `(time, file)` entries of a `.pvd` collection written by [`write_pvd`].
+pub fn read_pvd(path: &Path) -> Result<Vec<(f64, String)>, SimError> {
+    let text = std::fs::read_to_string(path).map_err(crate::io::io_err(path))?;
+    let attr = |line: &str, name: &str| -> Option<String> {
+        let key = format!("{name}=\"");
+        let s = line.find(&key)? + key.len();
+        let e = line[s..].find('"')?;
+        Some(line[s..s + e].to_string())
+    };
+    Ok(text
+        .lines()
+        .filter_map(|l| Some((attr(l, "timestep")?.parse().ok()?, attr(l, "file")?)))
+        .collect())
+}

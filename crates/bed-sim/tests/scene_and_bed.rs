@@ -34,7 +34,23 @@ fn error_of(edit: impl Fn(&mut Scene)) -> String {
 fn bad_scenes_name_the_key_the_value_and_the_range() {
     let e = error_of(|s| s.particles.diameter = -0.004);
     assert!(
-        e.contains("particles.diameter") && e.contains("-0.004") && e.contains("> 0"),
+        e.contains("particles.diameter") && e.contains("-0.004") && e.contains("(0, 1] m"),
+        "{e}"
+    );
+    let e = error_of(|s| s.gas.viscosity = f64::INFINITY);
+    assert!(e.contains("gas.viscosity") && e.contains("inf"), "{e}");
+    let e = error_of(|s| s.dem.steps_per_collision = 1e30);
+    assert!(
+        e.contains("dem.steps_per_collision") && e.contains("1000"),
+        "{e}"
+    );
+    let e = error_of(|s| s.particles.nx = usize::MAX);
+    assert!(e.contains("particles.nx"), "{e}");
+    let e = error_of(|s| s.inlets.push(Inlet::new(0.075, 0.1, 5.0)));
+    assert!(e.contains("inlets") && e.contains("share"), "{e}");
+    let e = error_of(|s| s.output.vtk_every = 1e-9);
+    assert!(
+        e.contains("output.vtk_every") && e.contains("fluid_dt"),
         "{e}"
     );
     let e = error_of(|s| s.grid.nx = 60);
@@ -186,4 +202,32 @@ fn a_restored_state_continues_bit_for_bit() {
         a.world().neighbour_builds() > 1,
         "the list was rebuilt on the way"
     );
+}
+
+#[test]
+fn keys_are_set_by_their_dotted_names_and_unknown_ones_are_listed() {
+    let mut s = Scene::default();
+    s.set("contact.k_n", "1.28e6").unwrap();
+    s.set("coupling.drag.model", "ehkl").unwrap();
+    s.set("inlets.0.velocity", "30").unwrap();
+    s.set("grid.nx", "30").unwrap();
+    assert_eq!(s.coupling.drag, drag_correlations::DragModel::Ehkl);
+    assert_eq!(s.inlets[0].velocity, 30.0);
+    assert_eq!(s.grid.nx, 30);
+    match s.contact {
+        dem_contact::ContactLaw::Linear(l) => assert_eq!(l.k_n, 1.28e6),
+        _ => panic!("still linear"),
+    }
+    let e = s.set("contact.kn", "1").unwrap_err().to_string();
+    assert!(
+        e.contains("contact.kn") && e.contains("contact.k_n") && e.contains("time.t_end"),
+        "{e}"
+    );
+    let e = s.set("grid.nx", "1.5").unwrap_err().to_string();
+    assert!(e.contains("whole number"), "{e}");
+    let e = s.set("time.fluid_dt", "0").unwrap_err().to_string();
+    assert!(e.contains("time.fluid_dt"), "{e}");
+    let before = s.clone();
+    assert!(s.set("time.t_end", "inf").is_err());
+    assert_eq!(s, before, "a refused key leaves the scene as it was");
 }

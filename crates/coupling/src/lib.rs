@@ -16,14 +16,28 @@
 //! - The seed's formulation (gas `−∇p`, eq. 8 the total fluid force) or the other one
 //!   ([`Formulation::PressureGradient`]: gas `−eps_g ∇p`, particles `−V_i ∇p` plus drag
 //!   with `eps_g beta`).
+//!
+//! Main types: [`Coupler`] (built for a gas [`Grid`] with [`CouplingSettings`]) with
+//! [`Coupler::porosity`], [`Coupler::particle_fluid`] (filling [`ParticleFluid`]),
+//! [`Coupler::forces`] and [`Coupler::exchange`] (filling the gas solver's
+//! [`Exchange`]). "The seed" is the paper this workspace reproduces (Ku et al.); its
+//! choices are [`PorosityScheme::CentreCount`], [`Interpolation::Cell`] and
+//! [`Formulation::Seed`]. It re-exports the types of the other crates its API takes.
+//!
+//! How to add a porosity or interpolation scheme: add a variant to
+//! [`PorosityScheme`] (its cell weights in `Coupler::weights`, used by both the
+//! porosity and the exchange so that eq. 7 stays the exact counterpart of the particle
+//! forces) or to [`Interpolation`] (`Coupler::gas_velocity` and
+//! `Coupler::porosity_at`), and extend `tests/identities.rs`, which checks volume
+//! conservation and Newton's third law for every scheme.
 
 // Particle and cell loops index several parallel arrays with one index.
 #![allow(clippy::needless_range_loop)]
 
-use dem_contact::Particles;
-pub use drag_correlations::Formulation;
-use drag_correlations::{DragCorrelation, DragModel, DragState};
-use fv_gas::{Exchange, GasSolver, Grid};
+pub use dem_contact::Particles;
+use drag_correlations::{DragCorrelation, DragState};
+pub use drag_correlations::{DragModel, Formulation};
+pub use fv_gas::{Exchange, GasSolver, Grid};
 
 /// How particles are binned into cells for the porosity and the exchange.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -100,13 +114,15 @@ fn axis_weights(x: f64, h: f64, n: usize) -> [(usize, f64); 2] {
     // Position in cell-centre units; beyond the outermost centres the weight stays in
     // the wall cell (folded back), so the weights always sum to 1.
     let s = x / h - 0.5;
-    if s <= 0.0 {
+    // `!(s > 0)` also catches NaN; a point beyond the last centre (or infinitely far)
+    // folds into the last cell without an index overflow.
+    if s.is_nan() || s <= 0.0 {
         return [(0, 1.0), (0, 0.0)];
     }
-    let i = s.floor() as usize;
-    if i + 1 >= n {
+    if s >= (n - 1) as f64 {
         return [(n - 1, 1.0), (n - 1, 0.0)];
     }
+    let i = s as usize;
     let t = s - i as f64;
     [(i, 1.0 - t), (i + 1, t)]
 }

@@ -1,8 +1,7 @@
-//! The seed's bed preparation (§3.1): spheres on a lattice, released at rest, settled
-//! under gravity; and the measures of a packed bed.
+//! Particles placed on a lattice (as LIGGGHTS's `create_atoms` or the seed's §3.1
+//! preparation start): equal spheres at the centres of a rectangular lattice, jittered.
 
-use crate::{DemError, Par, Particles, World};
-use std::f64::consts::PI;
+use crate::{DemError, Particles};
 
 /// A lattice of `nx × ny` spheres at `spacing` (m), the first centre at
 /// `(spacing/2, spacing/2)`, all at `z`, each displaced in x and y by a uniform random
@@ -65,89 +64,5 @@ impl Lattice {
             }
         }
         Ok(p)
-    }
-}
-
-/// Steps `world` until the translational kinetic energy is below `ke_threshold` (J) at
-/// a check after `t_min` (s), checking every `check_every` steps, or until `t_max`.
-/// Returns the settle time (s) and whether the threshold was reached.
-pub fn settle(
-    world: &mut World,
-    ke_threshold: f64,
-    t_min: f64,
-    t_max: f64,
-    check_every: u64,
-    par: Par,
-) -> Result<(f64, bool), DemError> {
-    let dt = world.dt();
-    let mut t = 0.0;
-    loop {
-        world.advance(check_every, par)?;
-        t += check_every as f64 * dt;
-        let ke = world.particles().translational_energy();
-        if t >= t_min && ke < ke_threshold {
-            return Ok((t, true));
-        }
-        if t >= t_max {
-            return Ok((t, false));
-        }
-    }
-}
-
-/// Height and porosity of a packed bed in a box `width × depth` (m), measured as the
-/// LIGGGHTS peer script does: `height_max` = top of the highest sphere; `height_surface`
-/// = mean over columns of width d (as many as fit) of the top of the highest sphere in
-/// each; `porosity_bulk` = 1 − solid fraction of the slab from 0.02 m to
-/// `height_surface − 0.02` m (spheres cut exactly by the slab planes), away from floor
-/// and free surface; `porosity_surface` = the same over [0, `height_surface`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BedMeasures {
-    /// Top of the highest sphere (m).
-    pub height_max: f64,
-    /// Mean column top (m).
-    pub height_surface: f64,
-    /// Porosity of the bulk slab.
-    pub porosity_bulk: f64,
-    /// Porosity of [0, `height_surface`].
-    pub porosity_surface: f64,
-}
-
-/// Volume of a sphere of radius `r` centred at height `yc` between heights `a` and `b`.
-fn slab_volume(yc: f64, r: f64, a: f64, b: f64) -> f64 {
-    let (lo, hi) = ((yc - r).max(a), (yc + r).min(b));
-    if hi <= lo {
-        return 0.0;
-    }
-    let f = |y: f64| PI * (r * r * (y - yc) - (y - yc).powi(3) / 3.0);
-    f(hi) - f(lo)
-}
-
-/// Measures a bed (see [`BedMeasures`]).
-#[must_use]
-pub fn measure(p: &Particles, width: f64, depth: f64) -> BedMeasures {
-    let d = 2.0 * p.radius.iter().copied().fold(0.0, f64::max);
-    let n_col = ((width / d) as usize).max(1);
-    let mut tops = vec![0.0f64; n_col];
-    let mut height_max = 0.0f64;
-    for (x, r) in p.pos.iter().zip(&p.radius) {
-        let top = x[1] + r;
-        height_max = height_max.max(top);
-        let k = ((x[0] / (width / n_col as f64)) as usize).min(n_col - 1);
-        tops[k] = tops[k].max(top);
-    }
-    let height_surface = tops.iter().sum::<f64>() / n_col as f64;
-    let solid = |a: f64, b: f64| -> f64 {
-        p.pos
-            .iter()
-            .zip(&p.radius)
-            .map(|(x, &r)| slab_volume(x[1], r, a, b))
-            .sum()
-    };
-    let (a, b) = (0.02, height_surface - 0.02);
-    BedMeasures {
-        height_max,
-        height_surface,
-        porosity_bulk: 1.0 - solid(a, b) / (width * depth * (b - a)),
-        porosity_surface: 1.0 - solid(0.0, height_surface) / (width * depth * height_surface),
     }
 }

@@ -44,6 +44,15 @@
 //! assert!(beta > 0.0 && force > 0.0);
 //! # Ok::<(), drag_correlations::DragStateError>(())
 //! ```
+//!
+//! How to add a drag correlation: write a unit struct in `models.rs` implementing
+//! [`DragCorrelation`] (`beta_per_solid_fraction`, with the source and equation in its
+//! doc comment, in the seed's convention), add a [`DragModel`] variant with its
+//! kebab-case name, list it in `DragModel::ALL` and in the enum's two `match`es
+//! (dispatch and name), and re-export it here; the property tests in `tests/` iterate
+//! `ALL` (finite, positive, continuity where claimed), so add its expected values to
+//! `tests/values.rs` from the paper. docs/drag-correlations.md has each model as
+//! implemented.
 
 mod models;
 mod state;

@@ -2,18 +2,19 @@
 //! e = 0.9, μ = 0.3, k_n = 1.28e5 N/m, on a 30 × 80 lattice at 5 mm (jittered by
 //! ±0.4 mm, seeded) in the 0.15 × 0.9 × 0.004 m box, falling with no gas until the
 //! translational kinetic energy is below 1e-7 J (after t ≥ 0.2 s), dt = t_c/20: the
-//! LIGGGHTS peer's settings (../shared/peers/liggghts). Then 30,000 further steps of the
+//! LIGGGHTS comparison's settings (scripts/liggghts). Then 30,000 further steps of the
 //! settled bed are timed.
 //!
 //! ```text
-//! cargo run --release -p dem-contact --example deposit [-- --planar|--3d] [--kn 1.28e5] [--threads N]
+//! cargo run --release --example deposit [-- --planar|--3d] [--kn 1.28e5] [--threads N]
 //! ```
 //! prints JSON: settle_time, bed_height (mean column top), porosity (bulk slab), and the
-//! other measures of dem_contact::bed::measure, wall_seconds, steps, dt,
+//! other measures of bed_sim::bed::measure, wall_seconds, steps, dt,
 //! dense_particle_steps_per_second.
 
-use dem_contact::bed::{Lattice, measure, settle};
-use dem_contact::{ContactLaw, Dimension, LinearSpringDashpot, Par, Wall, World, WorldSettings};
+use fluidbed::dem::bed::Lattice;
+use fluidbed::dem::{ContactLaw, Dimension, LinearSpringDashpot, Par, Wall, World, WorldSettings};
+use fluidbed::sim::bed::{measure, settle};
 use std::time::Instant;
 
 fn main() {
@@ -49,7 +50,7 @@ fn main() {
         .expect("finite state");
     let settle_wall = t0.elapsed().as_secs_f64();
     let steps_settle = world.steps();
-    let m = measure(world.particles(), 0.15, 0.004);
+    let m = measure(world.particles(), 0.15, 0.004).expect("a bed");
     let dense_steps = 30_000u64;
     let t1 = Instant::now();
     pool.install(|| world.advance(dense_steps, par).expect("finite state"));
@@ -64,7 +65,7 @@ fn main() {
         },
         m.height_surface,
         m.height_max,
-        m.porosity_bulk,
+        m.porosity_bulk.unwrap_or(f64::NAN),
         m.porosity_surface,
         world.neighbour_builds(),
         world.neighbour_pairs(),

@@ -1,0 +1,118 @@
+//! The checkpoint file: a named, versioned, checksummed postcard record of the whole
+//! state of a run (the simulation and what its outputs hold), from which
+//! [`resume_run`](crate::resume_run) continues bit for bit.
+//!
+//! Layout: `magic, version, checksum, payload`, where `payload` is the postcard bytes of
+//! [`Body`] and `checksum` their FNV-1a 64 hash. The header is read first, so a file of
+//! another version is named as such, and a damaged payload is refused before anything
+//! is decoded from it (FNV-1a changes with any change of a single byte).
+
+use crate::io::{io_err, write_atomic};
+use crate::{SimError, SimState};
+use std::path::Path;
+
+const MAGIC: &str = "fluidbed-checkpoint";
+/// 3: checksummed payload; the run's bed source recorded.
+const VERSION: u32 = 3;
+
+/// Where a run stands besides the simulation state: what its outputs hold.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub(crate) struct Progress {
+    pub h0: f64,
+    pub h_02: Option<f64>,
+    pub wall_before: f64,
+    /// Bytes of `pressure_drop.csv` and `diagnostics.csv` at the checkpoint.
+    pub csv_len: [u64; 2],
+    /// `(t, file)` of the ParaView snapshots so far.
+    pub particle_snapshots: Vec<(f64, String)>,
+    pub gas_snapshots: Vec<(f64, String)>,
+    /// Height at t = 0 of each particle, by id.
+    pub initial_height: Vec<f64>,
+    /// Where the packed bed came from.
+    pub bed_source: String,
+}
+
+/// The leading fields of every version, read first.
+#[derive(serde::Deserialize)]
+struct Header {
+    magic: String,
+    version: u32,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct File {
+    magic: String,
+    version: u32,
+    checksum: u64,
+    payload: Vec<u8>,
+}
+
+/// What a checkpoint holds.
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
+pub(crate) struct Body {
+    /// The scene as TOML (its tagged enums are not postcard-friendly).
+    pub scene: String,
+    pub sim: SimState,
+    pub progress: Progress,
+}
+
+/// FNV-1a 64 of `bytes`.
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Writes `body` to `path` atomically.
+pub(crate) fn write(path: &Path, body: &Body) -> Result<(), SimError> {
+    let payload = postcard::to_allocvec(body).expect("a checkpoint serialises");
+    let file = File {
+        magic: MAGIC.into(),
+        version: VERSION,
+        checksum: fnv1a(&payload),
+        payload,
+    };
+    let bytes = postcard::to_allocvec(&file).expect("a checkpoint serialises");
+    write_atomic_with_pause(path, bytes)
+}
+
+/// [`write_atomic`], pausing between the write of the temporary file and the rename for
+/// `FLUIDBED_TEST_CHECKPOINT_PAUSE_MS` milliseconds when that variable is set: a test
+/// hook, so that a test can kill a run in the middle of a checkpoint write.
+fn write_atomic_with_pause(path: &Path, bytes: Vec<u8>) -> Result<(), SimError> {
+    let pause = std::env::var("FLUIDBED_TEST_CHECKPOINT_PAUSE_MS")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok());
+    let Some(ms) = pause else {
+        return write_atomic(path, bytes);
+    };
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes).map_err(io_err(&tmp))?;
+    std::thread::sleep(std::time::Duration::from_millis(ms));
+    std::fs::rename(&tmp, path).map_err(io_err(path))
+}
+
+/// Reads and checks the checkpoint at `path`: its name and version, its checksum, and
+/// its decoding; an error names the file and what is wrong.
+pub(crate) fn read(path: &Path) -> Result<Body, SimError> {
+    let bytes = std::fs::read(path).map_err(io_err(path))?;
+    let bad = |what: String| SimError::Io {
+        path: path.display().to_string(),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, what),
+    };
+    let unreadable = |e: postcard::Error| bad(format!("not a readable checkpoint: {e}"));
+    let (head, _) = postcard::take_from_bytes::<Header>(&bytes).map_err(unreadable)?;
+    if head.magic != MAGIC || head.version != VERSION {
+        return Err(bad(format!(
+            "checkpoint format {} v{}, this build reads {MAGIC} v{VERSION}",
+            head.magic, head.version
+        )));
+    }
+    let file: File = postcard::from_bytes(&bytes).map_err(unreadable)?;
+    if fnv1a(&file.payload) != file.checksum {
+        return Err(bad(
+            "damaged: its checksum does not match its contents (nothing was changed; resume from an intact copy or start the run again)".into(),
+        ));
+    }
+    postcard::from_bytes(&file.payload).map_err(unreadable)
+}

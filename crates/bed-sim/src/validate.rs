@@ -1,0 +1,460 @@
+//! Scene validation as tables of rules: each row is a key, its value and its allowed
+//! range, with the reason where the range is not obvious. Every number must also be
+//! finite. The geometric checks that relate several keys follow the tables.
+
+use crate::{Scene, SceneError};
+use dem_contact::ContactLaw;
+use std::fmt::Write as _;
+
+/// One bound of a range.
+#[derive(Debug, Clone, Copy)]
+enum Bound {
+    None,
+    Open(f64),
+    Closed(f64),
+}
+
+/// A row of a validation table: `key = value` must lie within `[lo, hi]` (each bound
+/// open or closed), with `unit` and an optional reason.
+#[derive(Debug, Clone, Copy)]
+struct Rule {
+    key: &'static str,
+    value: f64,
+    lo: Bound,
+    hi: Bound,
+    unit: &'static str,
+    why: &'static str,
+}
+
+impl Rule {
+    fn new(key: &'static str, value: f64, unit: &'static str) -> Self {
+        Self {
+            key,
+            value,
+            lo: Bound::None,
+            hi: Bound::None,
+            unit,
+            why: "",
+        }
+    }
+    fn gt(mut self, lo: f64) -> Self {
+        self.lo = Bound::Open(lo);
+        self
+    }
+    fn ge(mut self, lo: f64) -> Self {
+        self.lo = Bound::Closed(lo);
+        self
+    }
+    fn lt(mut self, hi: f64) -> Self {
+        self.hi = Bound::Open(hi);
+        self
+    }
+    fn le(mut self, hi: f64) -> Self {
+        self.hi = Bound::Closed(hi);
+        self
+    }
+    fn why(mut self, why: &'static str) -> Self {
+        self.why = why;
+        self
+    }
+
+    fn holds(&self) -> bool {
+        let v = self.value;
+        let lo = match self.lo {
+            Bound::None => true,
+            Bound::Open(a) => v > a,
+            Bound::Closed(a) => v >= a,
+        };
+        let hi = match self.hi {
+            Bound::None => true,
+            Bound::Open(b) => v < b,
+            Bound::Closed(b) => v <= b,
+        };
+        v.is_finite() && lo && hi
+    }
+
+    fn allowed(&self) -> String {
+        let mut s = match (self.lo, self.hi) {
+            (Bound::None, Bound::None) => "finite".to_string(),
+            (Bound::Open(a), Bound::None) => format!("> {a}"),
+            (Bound::Closed(a), Bound::None) => format!(">= {a}"),
+            (Bound::None, Bound::Open(b)) => format!("< {b}"),
+            (Bound::None, Bound::Closed(b)) => format!("<= {b}"),
+            (lo, hi) => {
+                let (l, a) = match lo {
+                    Bound::Open(a) => ('(', a),
+                    Bound::Closed(a) => ('[', a),
+                    Bound::None => ('(', f64::NEG_INFINITY),
+                };
+                let (r, b) = match hi {
+                    Bound::Open(b) => (')', b),
+                    Bound::Closed(b) => (']', b),
+                    Bound::None => (')', f64::INFINITY),
+                };
+                format!("{l}{a}, {b}{r}")
+            }
+        };
+        if !self.unit.is_empty() {
+            let _ = write!(s, " {}", self.unit);
+        }
+        if !self.why.is_empty() {
+            let _ = write!(s, " ({})", self.why);
+        }
+        s
+    }
+
+    fn check(&self) -> Result<(), SceneError> {
+        if self.holds() {
+            Ok(())
+        } else {
+            Err(SceneError::Range {
+                key: self.key,
+                value: self.value.to_string(),
+                allowed: self.allowed(),
+            })
+        }
+    }
+}
+
+fn all(rules: &[Rule]) -> Result<(), SceneError> {
+    rules.iter().try_for_each(Rule::check)
+}
+
+/// A consistency check between keys: `Err` naming `key` unless `ok`.
+fn require(
+    ok: bool,
+    key: &'static str,
+    value: impl std::fmt::Display,
+    allowed: impl Into<String>,
+) -> Result<(), SceneError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SceneError::Range {
+            key,
+            value: value.to_string(),
+            allowed: allowed.into(),
+        })
+    }
+}
+
+/// Most particles a scene may hold (memory: about 1 kB each with the neighbour list).
+pub const MAX_PARTICLES: u64 = 10_000_000;
+/// Most gas cells a scene may hold (the pressure factorisation's memory).
+pub const MAX_CELLS: u64 = 4_000_000;
+/// Most inlets.
+pub const MAX_INLETS: usize = 64;
+/// Fastest inlet velocity (m/s): the gas is solved at constant density, valid below a
+/// Mach number of about 0.45.
+pub const MAX_INLET_VELOCITY: f64 = 150.0;
+
+impl Scene {
+    /// Checks every value's range and the consistency of the geometry; the error names
+    /// the key, the value and the allowed range.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        self.validate_scalars()?;
+        self.validate_gas_density()?;
+        self.validate_counts()?;
+        self.validate_lattice()?;
+        self.validate_inlets()?;
+        self.contact.prepare().map_err(|e| SceneError::Range {
+            key: contact_key(&self.contact),
+            value: format!("{:?}", self.contact),
+            allowed: e.to_string(),
+        })?;
+        self.validate_output()
+    }
+
+    fn validate_scalars(&self) -> Result<(), SceneError> {
+        let (b, g, p) = (&self.bed, &self.gas, &self.particles);
+        let (d, c, t, pr) = (&self.dem, &self.coupling, &self.time, &self.preparation);
+        all(&[
+            Rule::new("bed.width", b.width, "m").gt(0.0).le(100.0),
+            Rule::new("bed.height", b.height, "m").gt(0.0).le(100.0),
+            Rule::new("bed.thickness", b.thickness, "m")
+                .gt(0.0)
+                .le(100.0),
+            Rule::new("gas.temperature", g.temperature, "K")
+                .gt(0.0)
+                .le(5000.0),
+            Rule::new("gas.outlet_pressure", g.outlet_pressure, "Pa (absolute)")
+                .gt(0.0)
+                .le(1e8),
+            Rule::new("gas.molar_mass", g.molar_mass, "kg/mol")
+                .gt(0.0)
+                .le(1.0),
+            Rule::new("gas.viscosity", g.viscosity, "Pa s")
+                .gt(0.0)
+                .le(1.0),
+            Rule::new("particles.diameter", p.diameter, "m")
+                .gt(0.0)
+                .le(1.0),
+            Rule::new("particles.density", p.density, "kg/m^3")
+                .gt(0.0)
+                .le(1e5),
+            Rule::new("particles.spacing", p.spacing, "m")
+                .gt(0.0)
+                .le(100.0),
+            Rule::new("particles.jitter", p.jitter, "m").ge(0.0),
+            Rule::new("dem.steps_per_collision", d.steps_per_collision, "")
+                .ge(5.0)
+                .le(1000.0)
+                .why("DEM steps per binary collision time; t_c/5 is the stability limit"),
+            Rule::new("dem.skin_fraction", d.skin_fraction, "particle diameters")
+                .gt(0.0)
+                .le(2.0),
+            Rule::new("coupling.eps_min", c.eps_min, "").gt(0.0).lt(1.0),
+            Rule::new("time.fluid_dt", t.fluid_dt, "s")
+                .ge(1e-8)
+                .le(1e-3),
+            Rule::new("time.t_end", t.t_end, "s").gt(0.0).le(1e5),
+            Rule::new("time.t_startup", t.t_startup, "s")
+                .ge(0.0)
+                .lt(t.t_end)
+                .why("the statistics window starts at t_startup and ends at time.t_end"),
+            Rule::new("preparation.ke_threshold", pr.ke_threshold, "J").gt(0.0),
+            Rule::new("preparation.t_min", pr.t_min, "s")
+                .ge(0.0)
+                .le(1e3),
+            Rule::new("preparation.t_max", pr.t_max, "s")
+                .gt(pr.t_min)
+                .le(1e3)
+                .why("after preparation.t_min"),
+        ])
+    }
+
+    fn validate_gas_density(&self) -> Result<(), SceneError> {
+        let rho = self.gas_density();
+        require(
+            (1e-3..=1e3).contains(&rho),
+            "gas.outlet_pressure/temperature/molar_mass",
+            format!("a density of {rho:e} kg/m^3"),
+            "a gas density (p M / R T) in [0.001, 1000] kg/m^3",
+        )
+    }
+
+    fn validate_counts(&self) -> Result<(), SceneError> {
+        let (g, p) = (&self.grid, &self.particles);
+        for (key, n) in [("grid.nx", g.nx), ("grid.ny", g.ny)] {
+            require((1..=4096).contains(&n), key, n, "1 to 4096 cells")?;
+        }
+        require(
+            (g.nx as u64) * (g.ny as u64) <= MAX_CELLS,
+            "grid.nx/ny",
+            format!("{} x {}", g.nx, g.ny),
+            format!("at most {MAX_CELLS} cells in all"),
+        )?;
+        for (key, n) in [("particles.nx", p.nx), ("particles.ny", p.ny)] {
+            require(
+                n >= 1 && (n as u64) <= MAX_PARTICLES,
+                key,
+                n,
+                format!("1 to {MAX_PARTICLES}"),
+            )?;
+        }
+        let total = (p.nx as u64).checked_mul(p.ny as u64);
+        require(
+            total.is_some_and(|n| n <= MAX_PARTICLES),
+            "particles.nx/ny",
+            format!("{} x {}", p.nx, p.ny),
+            format!("at most {MAX_PARTICLES} particles in all"),
+        )?;
+        require(
+            (1..=10).contains(&self.gas.correctors),
+            "gas.correctors",
+            self.gas.correctors,
+            "1 to 10",
+        )
+    }
+
+    fn validate_lattice(&self) -> Result<(), SceneError> {
+        let (b, g, p) = (&self.bed, &self.grid, &self.particles);
+        require(
+            p.spacing >= p.diameter,
+            "particles.spacing",
+            p.spacing,
+            format!(
+                ">= the diameter {} m, so that the start lattice has no overlaps",
+                p.diameter
+            ),
+        )?;
+        require(
+            p.jitter < 0.5 * (p.spacing - p.diameter) + 1e-15,
+            "particles.jitter",
+            p.jitter,
+            format!(
+                "in [0, (spacing - diameter)/2 = {}] m, so no two spheres start overlapping",
+                0.5 * (p.spacing - p.diameter)
+            ),
+        )?;
+        let need_w = p.nx as f64 * p.spacing;
+        require(
+            need_w <= b.width * (1.0 + 1e-12),
+            "particles.nx",
+            p.nx,
+            format!("the lattice is {need_w} m wide; the bed is {} m", b.width),
+        )?;
+        let need_h = p.ny as f64 * p.spacing;
+        require(
+            need_h <= b.height,
+            "particles.ny",
+            p.ny,
+            format!("the lattice is {need_h} m high; the bed is {} m", b.height),
+        )?;
+        require(
+            p.diameter <= b.thickness * (1.0 + 1e-12),
+            "particles.diameter",
+            p.diameter,
+            format!(
+                "<= bed.thickness {} m (a sphere must fit through the thickness)",
+                b.thickness
+            ),
+        )?;
+        let (dx, dy) = (b.width / g.nx as f64, b.height / g.ny as f64);
+        require(
+            dx.min(dy) >= p.diameter,
+            "grid.nx/ny",
+            format!("{dx:.4} x {dy:.4} m cells"),
+            format!(
+                "cells at least one particle diameter ({} m) across: the volume-averaged equations need several particles per cell (Wang et al. 2009 recommend about 3 d)",
+                p.diameter
+            ),
+        )
+    }
+
+    /// The bottom-face columns an inlet covers (face centres within its range).
+    pub(crate) fn inlet_columns(&self, k: usize) -> std::ops::Range<usize> {
+        let inlet = &self.inlets[k];
+        let dx = self.bed.width / self.grid.nx as f64;
+        let covered = |i: usize| {
+            let x = (i as f64 + 0.5) * dx;
+            x >= inlet.x_min && x <= inlet.x_max
+        };
+        let first = (0..self.grid.nx).find(|&i| covered(i));
+        match first {
+            Some(a) => {
+                a..(a..self.grid.nx)
+                    .find(|&i| !covered(i))
+                    .unwrap_or(self.grid.nx)
+            }
+            None => 0..0,
+        }
+    }
+
+    fn validate_inlets(&self) -> Result<(), SceneError> {
+        let b = &self.bed;
+        require(
+            self.inlets.len() <= MAX_INLETS,
+            "inlets",
+            format!("{} inlets", self.inlets.len()),
+            format!("at most {MAX_INLETS}"),
+        )?;
+        let dx = b.width / self.grid.nx as f64;
+        for (k, inlet) in self.inlets.iter().enumerate() {
+            all(&[
+                Rule::new("inlets.x_min", inlet.x_min, "m")
+                    .ge(0.0)
+                    .why("the orifice must lie on the bottom wall"),
+                Rule::new("inlets.x_max", inlet.x_max, "m")
+                    .le(b.width)
+                    .why("the orifice must lie on the bottom wall"),
+                Rule::new("inlets.velocity", inlet.velocity, "m/s")
+                    .ge(0.0)
+                    .le(MAX_INLET_VELOCITY)
+                    .why(
+                        "superficial; the gas is solved at constant density, valid below Mach 0.45",
+                    ),
+            ])?;
+            let span = format!("[{}, {}]", inlet.x_min, inlet.x_max);
+            require(
+                inlet.x_min < inlet.x_max,
+                "inlets.x_min/x_max",
+                &span,
+                format!(
+                    "0 <= x_min < x_max <= bed.width = {} m (the orifice must lie on the bottom wall)",
+                    b.width
+                ),
+            )?;
+            require(
+                !self.inlet_columns(k).is_empty(),
+                "inlets.x_min/x_max",
+                &span,
+                format!("an inlet must cover at least one cell centre ({dx} m cells)"),
+            )?;
+            for j in 0..k {
+                let (a, c) = (self.inlet_columns(j), self.inlet_columns(k));
+                require(
+                    a.end <= c.start || c.end <= a.start,
+                    "inlets.x_min/x_max",
+                    format!(
+                        "inlet {} {span} and inlet {} [{}, {}]",
+                        k + 1,
+                        j + 1,
+                        self.inlets[j].x_min,
+                        self.inlets[j].x_max
+                    ),
+                    "inlets that do not share a bottom cell face (one velocity per face)",
+                )?;
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_output(&self) -> Result<(), SceneError> {
+        let (o, dt) = (&self.output, self.time.fluid_dt);
+        require(
+            o.diagnostics_every >= 1,
+            "output.diagnostics_every",
+            o.diagnostics_every,
+            ">= 1 fluid step",
+        )?;
+        require(
+            o.flush_every >= 1,
+            "output.flush_every",
+            o.flush_every,
+            ">= 1 fluid step",
+        )?;
+        for (key, every, none) in [
+            ("output.vtk_every", o.vtk_every, "0: no snapshots"),
+            (
+                "output.checkpoint_every",
+                o.checkpoint_every,
+                "0: only at the start and the end",
+            ),
+        ] {
+            require(
+                every == 0.0 || (every.is_finite() && every >= dt),
+                key,
+                every,
+                format!("0 or >= time.fluid_dt = {dt} s ({none})"),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+fn contact_key(law: &ContactLaw) -> &'static str {
+    match law {
+        ContactLaw::Linear(_) => "contact (linear)",
+        ContactLaw::HertzMindlin(_) => "contact (hertz-mindlin)",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rules_print_their_range() {
+        let r = Rule::new("time.fluid_dt", 0.0, "s").ge(1e-8).le(1e-3);
+        assert_eq!(r.allowed(), "[0.00000001, 0.001] s");
+        assert!(!r.holds());
+        let r = Rule::new("k", f64::INFINITY, "").gt(0.0);
+        assert!(!r.holds(), "infinity is refused");
+        let r = Rule::new("k", f64::NAN, "").gt(0.0);
+        assert!(!r.holds(), "NaN is refused");
+        let r = Rule::new("k", 0.5, "").gt(0.0).lt(1.0).why("a fraction");
+        assert!(r.holds());
+        assert_eq!(r.allowed(), "(0, 1) (a fraction)");
+    }
+}
