@@ -1,0 +1,168 @@
+//! Golden hashes: the exact bits of a few short runs, so that a refactor that is meant
+//! to leave the arithmetic alone is checked to do so. Every face velocity and every cell
+//! pressure goes into an FNV-1a 64 hash over `f64::to_bits`.
+//!
+//! Re-mint a constant only when the physics or the numerics are meant to change, and say
+//! so (with the reason) in the commit message. A refactor never re-mints.
+
+// Cell loops index the porosity, exchange and velocity fields together.
+#![allow(clippy::needless_range_loop)]
+
+use fv_gas::{
+    Boundaries, Convection, Exchange, GasSettings, GasSolver, Grid, Inlet, PressureForm, Top,
+};
+
+/// FNV-1a 64 of every face velocity (components in order) and then every cell pressure.
+fn fingerprint(gas: &GasSolver) -> u64 {
+    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    let mut h = OFFSET;
+    let values = (0..3)
+        .flat_map(|d| gas.velocity(d).iter())
+        .chain(gas.pressure());
+    for v in values {
+        for byte in v.to_bits().to_le_bytes() {
+            h ^= u64::from(byte);
+            h = h.wrapping_mul(PRIME);
+        }
+    }
+    h
+}
+
+/// A porosity wave between 0.4 and 0.95 travelling up at 0.5 m/s.
+fn wave(grid: &Grid, t: f64) -> Vec<f64> {
+    (0..grid.cells())
+        .map(|c| 0.675 + 0.275 * (40.0 * (grid.cell_centre(c)[1] - 0.5 * t)).sin())
+        .collect()
+}
+
+/// An Ergun-like implicit exchange coefficient (kg m⁻³ s⁻¹) in the cells denser than
+/// 0.7, on the current cell speed; zero elsewhere.
+fn ergun_exchange(gas: &GasSolver, eps: &[f64], ex: &mut Exchange) {
+    let (mu, rho, d) = (1.8e-5, gas.settings().rho, 0.004);
+    for c in 0..eps.len() {
+        ex.implicit[c] = if eps[c] < 0.7 {
+            let u = gas.cell_velocity(c);
+            let speed = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+            let ep = 1.0 - eps[c];
+            150.0 * ep * ep * mu / (eps[c] * eps[c] * d * d)
+                + 1.75 * ep * rho * speed / (eps[c] * d)
+        } else {
+            0.0
+        };
+    }
+}
+
+/// The seed's grid with the 48 m/s jet, a travelling porosity wave and Ergun-like
+/// exchange: 300 steps of 1e-5 s.
+fn seed_jet(convection: Convection, pressure_form: PressureForm) -> u64 {
+    let grid = Grid::planar(15, 45, 0.15, 0.9, 0.004).unwrap();
+    let bc = Boundaries {
+        inlets: vec![Inlet::new(0.07, 0.08, 48.0)],
+        top: Top::Outlet { pressure: 0.0 },
+    };
+    let settings = GasSettings {
+        convection,
+        pressure_form,
+        ..GasSettings::air()
+    };
+    let mut gas = GasSolver::try_new(grid, settings, bc).unwrap();
+    gas.set_porosity(&wave(&grid, 0.0)).unwrap();
+    let mut ex = Exchange::none(grid.cells());
+    for step in 1..=300 {
+        let eps = wave(&grid, step as f64 * 1e-5);
+        ergun_exchange(&gas, &eps, &mut ex);
+        gas.step(1e-5, &eps, &ex).unwrap();
+    }
+    fingerprint(&gas)
+}
+
+// Golden values: re-mint only when the physics is meant to change (see the file doc).
+const SEED_JET_VAN_LEER_GRADIENT: u64 = 0x2e24_53e7_d909_2bb7;
+const SEED_JET_UPWIND_POROSITY_WEIGHTED: u64 = 0x554c_e4ee_65b7_1a11;
+const CAVITY_32: u64 = 0xa2ce_9a6a_445e_537e;
+const SPATIAL_6X12X4: u64 = 0x150e_ebce_26b9_ed83;
+const ADAPTIVE_OVER_LIMIT: u64 = 0xd3aa_0bf8_45c0_6cea;
+
+#[test]
+fn seed_jet_van_leer_gradient() {
+    let h = seed_jet(Convection::VanLeer, PressureForm::Gradient);
+    assert_eq!(h, SEED_JET_VAN_LEER_GRADIENT, "{h:#018x}");
+}
+
+#[test]
+fn seed_jet_upwind_porosity_weighted() {
+    let h = seed_jet(Convection::Upwind, PressureForm::PorosityWeighted);
+    assert_eq!(h, SEED_JET_UPWIND_POROSITY_WEIGHTED, "{h:#018x}");
+}
+
+#[test]
+fn lid_driven_cavity_32() {
+    let grid = Grid::planar(32, 32, 1.0, 1.0, 1.0).unwrap();
+    let settings = GasSettings {
+        rho: 1.0,
+        mu: 0.01,
+        gravity: [0.0; 3],
+        ..GasSettings::air()
+    };
+    let bc = Boundaries {
+        inlets: Vec::new(),
+        top: Top::MovingWall { velocity: 1.0 },
+    };
+    let mut gas = GasSolver::try_new(grid, settings, bc).unwrap();
+    let (eps, none) = (vec![1.0; grid.cells()], Exchange::none(grid.cells()));
+    for _ in 0..300 {
+        gas.step(0.01, &eps, &none).unwrap();
+    }
+    let h = fingerprint(&gas);
+    assert_eq!(h, CAVITY_32, "{h:#018x}");
+}
+
+#[test]
+fn spatial_grid_with_an_inlet() {
+    let grid = Grid::spatial([6, 12, 4], [0.06, 0.12, 0.04]).unwrap();
+    let bc = Boundaries {
+        inlets: vec![Inlet::new(0.02, 0.04, 1.0)],
+        top: Top::Outlet { pressure: 0.0 },
+    };
+    let mut gas = GasSolver::try_new(grid, GasSettings::air(), bc).unwrap();
+    let moving = |t: f64| -> Vec<f64> {
+        (0..grid.cells())
+            .map(|c| {
+                let x = grid.cell_centre(c);
+                0.8 + 0.15 * (60.0 * (x[1] - 0.2 * t) + 30.0 * x[2]).sin()
+            })
+            .collect()
+    };
+    gas.set_porosity(&moving(0.0)).unwrap();
+    let mut ex = Exchange::none(grid.cells());
+    for step in 1..=100 {
+        let eps = moving(step as f64 * 2e-3);
+        ergun_exchange(&gas, &eps, &mut ex);
+        gas.step(2e-3, &eps, &ex).unwrap();
+    }
+    let h = fingerprint(&gas);
+    assert_eq!(h, SPATIAL_6X12X4, "{h:#018x}");
+}
+
+#[test]
+fn adaptive_step_over_the_courant_limit() {
+    let grid = Grid::planar(15, 45, 0.15, 0.9, 0.004).unwrap();
+    let bc = Boundaries {
+        inlets: vec![Inlet::new(0.07, 0.08, 48.0)],
+        top: Top::Outlet { pressure: 0.0 },
+    };
+    let mut gas = GasSolver::try_new(grid, GasSettings::air(), bc).unwrap();
+    let none = Exchange::none(grid.cells());
+    let mut substeps = Vec::new();
+    for step in 1..=20 {
+        // 4e-4 s is about twice the jet's Courant limit on 1 cm cells.
+        let rep = gas
+            .step_adaptive(4e-4, &wave(&grid, step as f64 * 4e-4), &none)
+            .unwrap();
+        substeps.push(rep.substeps);
+    }
+    assert!(substeps.iter().any(|&m| m >= 2), "never cut: {substeps:?}");
+    let h = fingerprint(&gas);
+    assert_eq!(h, ADAPTIVE_OVER_LIMIT, "{h:#018x}");
+}
