@@ -1,0 +1,167 @@
+//! The porosity in cells, and its caches on the faces and on the lattice edges, now
+//! and a step ago.
+
+use super::boundary::FaceKind;
+use crate::Grid;
+
+/// The coordinate planes `(a, b)`, `a < b`, of the edge porosity caches.
+const PLANES: [(usize, usize); 3] = [(0, 1), (0, 2), (1, 2)];
+
+/// The plane of directions `d ≠ e`: its index and its two axes in order.
+#[inline]
+fn plane(d: usize, e: usize) -> (usize, usize, usize) {
+    let (lo, hi) = if d < e { (d, e) } else { (e, d) };
+    (lo + hi - 1, lo, hi)
+}
+
+/// Node counts of the edge lattice of plane `(a, b)`: `n + 1` along `a` and `b`.
+fn edge_dims(grid: &Grid, (a, b): (usize, usize)) -> [usize; 3] {
+    let mut m = grid.n;
+    m[a] += 1;
+    m[b] += 1;
+    m
+}
+
+/// Cell, face and edge porosity.
+#[derive(Debug, Clone)]
+pub(crate) struct Porosity {
+    /// Per cell, this step and the last.
+    pub eps: Vec<f64>,
+    pub eps_old: Vec<f64>,
+    /// On every face (the boundary value on fixed faces), now and a step ago.
+    pub face: [Vec<f64>; 3],
+    pub face_old: [Vec<f64>; 3],
+    /// On the lattice edges of each coordinate plane (0: xy, 1: xz, 2: yz), the mean of
+    /// the up to four cells around the edge, indexed by [`Grid::face`]-like node
+    /// coordinates with `n + 1` nodes along both axes of the plane.
+    edge: [Vec<f64>; 3],
+    /// Node counts of each plane's edge lattice.
+    edge_dims: [[usize; 3]; 3],
+}
+
+impl Porosity {
+    /// Porosity 1 everywhere.
+    pub fn new(grid: &Grid) -> Self {
+        let n = grid.cells();
+        let per_face = || -> [Vec<f64>; 3] {
+            std::array::from_fn(|d| {
+                if d < grid.dims {
+                    vec![1.0; grid.faces(d)]
+                } else {
+                    Vec::new()
+                }
+            })
+        };
+        let edge_dims = PLANES.map(|pl| edge_dims(grid, pl));
+        Self {
+            eps: vec![1.0; n],
+            eps_old: vec![1.0; n],
+            face: per_face(),
+            face_old: per_face(),
+            edge: std::array::from_fn(|pl| {
+                if PLANES[pl].1 >= grid.dims {
+                    return Vec::new();
+                }
+                let m = edge_dims[pl];
+                vec![1.0; m[0] * m[1] * m[2]]
+            }),
+            edge_dims,
+        }
+    }
+
+    /// Porosity of the face `f` of component `d`.
+    #[inline]
+    pub fn face(&self, d: usize, f: usize) -> f64 {
+        self.face[d][f]
+    }
+
+    /// Porosity at the edge between lattice rows `a` and `a + 1` along `e` of the
+    /// `d`-face at `p` (the mean of the up to four cells touching it).
+    #[inline]
+    pub fn edge(&self, d: usize, e: usize, p: [usize; 3], a: isize) -> f64 {
+        let (pl, _, _) = plane(d, e);
+        let mut q = p;
+        q[e] = (a + 1) as usize;
+        let m = self.edge_dims[pl];
+        self.edge[pl][q[0] + m[0] * (q[1] + m[1] * q[2])]
+    }
+
+    /// Sets the porosity with no time derivative (old = new).
+    pub fn set(&mut self, grid: &Grid, kinds: &[Vec<FaceKind>; 3], eps: &[f64]) {
+        self.eps.copy_from_slice(eps);
+        self.eps_old.copy_from_slice(eps);
+        self.refresh(grid, kinds);
+        self.face_old.clone_from(&self.face);
+    }
+
+    /// Moves to `eps_new`: the current values become the old ones.
+    pub fn advance(&mut self, grid: &Grid, kinds: &[Vec<FaceKind>; 3], eps_new: &[f64]) {
+        std::mem::swap(&mut self.eps, &mut self.eps_old);
+        std::mem::swap(&mut self.face, &mut self.face_old);
+        self.eps.copy_from_slice(eps_new);
+        self.refresh(grid, kinds);
+    }
+
+    /// Recomputes the face and edge porosities from `eps`.
+    fn refresh(&mut self, grid: &Grid, kinds: &[Vec<FaceKind>; 3]) {
+        for (d, kinds_d) in kinds.iter().enumerate().take(grid.dims) {
+            self.refresh_faces(grid, kinds_d, d);
+        }
+        for (pl, &(_, b)) in PLANES.iter().enumerate() {
+            if b < grid.dims {
+                self.refresh_edges(grid, pl);
+            }
+        }
+    }
+
+    fn refresh_faces(&mut self, g: &Grid, kinds: &[FaceKind], d: usize) {
+        let nf = g.face_dims(d);
+        let (src, out) = (&self.eps, &mut self.face[d]);
+        for k in 0..nf[2] {
+            for j in 0..nf[1] {
+                for i in 0..nf[0] {
+                    let f = g.face(d, i, j, k);
+                    let mut lo = [i, j, k];
+                    out[f] = match kinds[f] {
+                        FaceKind::Fixed { eps, .. } => eps,
+                        FaceKind::Outlet { .. } => {
+                            lo[d] -= 1;
+                            src[g.cell(lo[0], lo[1], lo[2])]
+                        }
+                        FaceKind::Interior => {
+                            lo[d] -= 1;
+                            0.5 * (src[g.cell(lo[0], lo[1], lo[2])] + src[g.cell(i, j, k)])
+                        }
+                    };
+                }
+            }
+        }
+    }
+
+    fn refresh_edges(&mut self, g: &Grid, pl: usize) {
+        let (a, b) = PLANES[pl];
+        let m = self.edge_dims[pl];
+        for k in 0..m[2] {
+            for j in 0..m[1] {
+                for i in 0..m[0] {
+                    let q = [i, j, k];
+                    let (mut sum, mut cnt) = (0.0, 0.0);
+                    for ca in [q[a] as isize - 1, q[a] as isize] {
+                        for cb in [q[b] as isize - 1, q[b] as isize] {
+                            if ca < 0 || cb < 0 || ca >= g.n[a] as isize || cb >= g.n[b] as isize {
+                                continue;
+                            }
+                            let mut c = q;
+                            c[a] = ca as usize;
+                            c[b] = cb as usize;
+                            sum += self.eps[g.cell(c[0], c[1], c[2])];
+                            cnt += 1.0;
+                        }
+                    }
+                    self.edge[pl][i + m[0] * (j + m[1] * k)] =
+                        if cnt > 0.0 { sum / cnt } else { 1.0 };
+                }
+            }
+        }
+    }
+}
