@@ -7,6 +7,9 @@
 //! centreline, `horizontal` rows v at x on the horizontal centreline (scaled by the
 //! cavity size and lid speed); the largest deviation from Ghia's points goes to stderr.
 
+#[path = "../tests/support/cavity.rs"]
+mod cavity;
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let get = |name: &str, default: f64| -> f64 {
@@ -28,7 +31,7 @@ fn main() {
         );
         std::process::exit(2);
     }
-    let r = fv_gas::cavity::run(re, n).unwrap_or_else(|e| {
+    let r = cavity::run(re, n).unwrap_or_else(|e| {
         eprintln!("error: {e}");
         std::process::exit(1)
     });

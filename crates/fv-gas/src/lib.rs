@@ -41,7 +41,6 @@
 //! # Ok::<(), fv_gas::GasError>(())
 //! ```
 
-pub mod cavity;
 mod grid;
 mod pressure;
 mod solver;

@@ -4,7 +4,10 @@
 // Cell loops index the porosity, exchange and velocity fields together.
 #![allow(clippy::needless_range_loop)]
 
-use fv_gas::{Boundaries, Exchange, GasError, GasSettings, GasSolver, Grid, Inlet, Top, cavity};
+mod support;
+
+use fv_gas::{Boundaries, Exchange, GasError, GasSettings, GasSolver, Grid, Inlet, Top};
+use support::cavity;
 
 fn bed(nx: usize, ny: usize, inlets: Vec<Inlet>) -> GasSolver {
     let grid = Grid::planar(nx, ny, 0.15, 0.9, 0.004).unwrap();

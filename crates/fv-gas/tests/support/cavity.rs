@@ -2,7 +2,7 @@
 //! standard check of the incompressible solver: a unit square, lid speed 1, `rho = 1`,
 //! `mu = 1/Re`, marched to steady state.
 
-use crate::{Boundaries, Exchange, GasError, GasSettings, GasSolver, Grid, PressureForm, Top};
+use fv_gas::{Boundaries, Exchange, GasError, GasSettings, GasSolver, Grid, PressureForm, Top};
 
 /// Ghia et al. (1982) Table I: `u` on the vertical centreline, `(y, u)`, for Re = 100
 /// and Re = 1000.
@@ -85,46 +85,7 @@ pub fn run(re: f64, n: usize) -> Result<CavityResult, GasError> {
         top: Top::MovingWall { velocity: 1.0 },
     };
     let mut gas = GasSolver::try_new(grid, settings, bc)?;
-    let eps = vec![1.0; grid.cells()];
-    let none = Exchange::none(grid.cells());
-    let mut t = 0.0;
-    let snapshot = |gas: &GasSolver| -> Vec<f64> {
-        gas.velocity(0)
-            .iter()
-            .chain(gas.velocity(1))
-            .copied()
-            .collect()
-    };
-    let mut prev = snapshot(&gas);
-    let mut t_prev = 0.0;
-    let (mut sweeps, mut steps) = (0usize, 0usize);
-    loop {
-        // A fixed nominal step, cut by `step_adaptive` only where the Courant number
-        // asks: the pressure matrix then stays the same from step to step.
-        let dt = 0.5 / n as f64;
-        let rep = gas.step_adaptive(dt, &eps, &none)?;
-        sweeps += rep.predictor_sweeps;
-        steps += 1;
-        t += dt;
-        if t - t_prev >= 1.0 {
-            let now = snapshot(&gas);
-            let change = now
-                .iter()
-                .zip(&prev)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            prev = now;
-            let per_time = change / (t - t_prev);
-            t_prev = t;
-            if per_time < 1e-7 || t > 400.0 {
-                break;
-            }
-        }
-    }
-    eprintln!(
-        "mean predictor sweeps {:.1} over {steps} steps",
-        sweeps as f64 / steps as f64
-    );
+    let t = march_to_steady(&mut gas, n)?;
     let h = 1.0 / n as f64;
     let mut vertical = vec![(0.0, 0.0)];
     for j in 0..n {
@@ -157,4 +118,50 @@ pub fn run(re: f64, n: usize) -> Result<CavityResult, GasError> {
         time: t,
         max_error: (eu, ev),
     })
+}
+
+/// Steps `gas` (an `n × n` cavity) until the velocity changes by less than `1e-7` per
+/// unit time (or t = 400); returns the time reached.
+fn march_to_steady(gas: &mut GasSolver, n: usize) -> Result<f64, GasError> {
+    let cells = gas.grid().cells();
+    let (eps, none) = (vec![1.0; cells], Exchange::none(cells));
+    let mut t = 0.0;
+    let snapshot = |gas: &GasSolver| -> Vec<f64> {
+        gas.velocity(0)
+            .iter()
+            .chain(gas.velocity(1))
+            .copied()
+            .collect()
+    };
+    let mut prev = snapshot(gas);
+    let mut t_prev = 0.0;
+    let (mut sweeps, mut steps) = (0usize, 0usize);
+    loop {
+        // A fixed nominal step, cut by `step_adaptive` only where the Courant number
+        // asks: the pressure matrix then stays the same from step to step.
+        let dt = 0.5 / n as f64;
+        let rep = gas.step_adaptive(dt, &eps, &none)?;
+        sweeps += rep.predictor_sweeps;
+        steps += 1;
+        t += dt;
+        if t - t_prev >= 1.0 {
+            let now = snapshot(gas);
+            let change = now
+                .iter()
+                .zip(&prev)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            prev = now;
+            let per_time = change / (t - t_prev);
+            t_prev = t;
+            if per_time < 1e-7 || t > 400.0 {
+                break;
+            }
+        }
+    }
+    eprintln!(
+        "mean predictor sweeps {:.1} over {steps} steps",
+        sweeps as f64 / steps as f64
+    );
+    Ok(t)
 }
