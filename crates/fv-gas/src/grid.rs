@@ -94,9 +94,38 @@ impl Grid {
     }
 
     /// Cell index of `(i, j, k)`.
+    ///
+    /// # Panics
+    /// If `(i, j, k)` lies outside the grid (see [`Grid::try_cell`]).
     #[inline]
     #[must_use]
     pub fn cell(&self, i: usize, j: usize, k: usize) -> usize {
+        assert!(
+            i < self.n[0] && j < self.n[1] && k < self.n[2],
+            "Grid::cell(i = {i}, j = {j}, k = {k}) is outside the grid of {} x {} x {} cells",
+            self.n[0],
+            self.n[1],
+            self.n[2]
+        );
+        self.index(i, j, k)
+    }
+
+    /// Cell index of `(i, j, k)`, or [`GasError::CellOutside`] if it lies outside.
+    pub fn try_cell(&self, i: usize, j: usize, k: usize) -> Result<usize, GasError> {
+        if i < self.n[0] && j < self.n[1] && k < self.n[2] {
+            Ok(self.index(i, j, k))
+        } else {
+            Err(GasError::CellOutside {
+                ijk: [i, j, k],
+                n: self.n,
+            })
+        }
+    }
+
+    /// Cell index of `(i, j, k)` with no check, for the solver's loops, whose
+    /// coordinates come from the grid itself.
+    #[inline]
+    pub(crate) fn index(&self, i: usize, j: usize, k: usize) -> usize {
         i + self.n[0] * (j + self.n[1] * k)
     }
 
@@ -158,7 +187,8 @@ impl Grid {
         ]
     }
 
-    /// The cell containing `x` (clamped to the grid).
+    /// The cell containing `x` (m); a point outside the grid is clamped to the nearest
+    /// cell (see [`Grid::try_locate`] to refuse it).
     #[must_use]
     pub fn locate(&self, x: [f64; 3]) -> usize {
         let mut ijk = [0usize; 3];
@@ -170,6 +200,24 @@ impl Grid {
                 (q as usize).min(self.n[d] - 1)
             };
         }
-        self.cell(ijk[0], ijk[1], ijk[2])
+        self.index(ijk[0], ijk[1], ijk[2])
+    }
+
+    /// The extent of the grid along x, y, z (m).
+    #[must_use]
+    pub fn size(&self) -> [f64; 3] {
+        std::array::from_fn(|d| self.h[d] * self.n[d] as f64)
+    }
+
+    /// The cell containing `x` (m), or [`GasError::PointOutside`] for a point outside
+    /// the closed box `[0, size]` per axis (or not finite). A point on the high end of
+    /// an axis belongs to the last cell, as in [`Grid::locate`].
+    pub fn try_locate(&self, x: [f64; 3]) -> Result<usize, GasError> {
+        let size = self.size();
+        if (0..3).all(|d| x[d] >= 0.0 && x[d] <= size[d]) {
+            Ok(self.locate(x))
+        } else {
+            Err(GasError::PointOutside { x, size })
+        }
     }
 }

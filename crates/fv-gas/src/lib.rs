@@ -249,6 +249,81 @@ pub enum GasError {
         /// What is allowed.
         allowed: &'static str,
     },
+    /// An input slice of the wrong length.
+    #[error("{field} has {len} entries; expected {expected} (one per {per})")]
+    Length {
+        /// Which input.
+        field: &'static str,
+        /// Its length.
+        len: usize,
+        /// The length expected.
+        expected: usize,
+        /// What one entry stands for (cell, face).
+        per: &'static str,
+    },
+    /// Cell coordinates outside the grid.
+    #[error(
+        "cell (i, j, k) = ({i}, {j}, {k}) is outside the grid of {nx} x {ny} x {nz} cells; expected i < {nx}, j < {ny}, k < {nz}",
+        i = ijk[0], j = ijk[1], k = ijk[2], nx = n[0], ny = n[1], nz = n[2]
+    )]
+    CellOutside {
+        /// The coordinates asked for.
+        ijk: [usize; 3],
+        /// Cells along x, y, z.
+        n: [usize; 3],
+    },
+    /// A point outside the grid.
+    #[error("point x = {x:?} m is outside the grid; expected 0 <= x <= {size:?} m per axis")]
+    PointOutside {
+        /// The point (m).
+        x: [f64; 3],
+        /// The grid's extent along x, y, z (m).
+        size: [f64; 3],
+    },
+    /// Two inlets cover the same face.
+    #[error(
+        "inlets[{second}] overlaps inlets[{first}]: both cover the face centred at {at:?} m; expected inlets on disjoint faces"
+    )]
+    InletOverlap {
+        /// The earlier inlet.
+        first: usize,
+        /// The later inlet.
+        second: usize,
+        /// Centre of a face both cover (m).
+        at: [f64; 3],
+    },
+    /// An inlet between two face centres covers no face.
+    #[error(
+        "inlets[{inlet}] from x = {x_min} to {x_max} m covers no face centre (faces are centred at (i + 1/2) x {spacing} m); expected an inlet covering at least one"
+    )]
+    InletNoFace {
+        /// The inlet.
+        inlet: usize,
+        /// Its left end (m).
+        x_min: f64,
+        /// Its right end (m).
+        x_max: f64,
+        /// The face spacing along x (m).
+        spacing: f64,
+    },
+    /// An inlet blowing into a domain with no outlet.
+    #[error(
+        "inlets[{inlet}].velocity = {velocity} m/s blows into a closed domain (no outlet): no mass can leave; expected 0 m/s, or an outlet"
+    )]
+    ClosedInflow {
+        /// The inlet.
+        inlet: usize,
+        /// Its velocity (m/s).
+        velocity: f64,
+    },
+    /// An inlet index out of range.
+    #[error("inlet index {index} is out of range; expected < {count} (the number of inlets)")]
+    InletIndex {
+        /// The index asked for.
+        index: usize,
+        /// The number of inlets.
+        count: usize,
+    },
     /// The solution turned non-finite.
     #[error("gas {what} is not finite at cell {cell} after step {step}")]
     NonFinite {

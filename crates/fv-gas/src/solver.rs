@@ -99,7 +99,7 @@ impl GasSolver {
     pub fn try_new(grid: Grid, settings: GasSettings, bc: Boundaries) -> Result<Self, GasError> {
         check_settings(&settings)?;
         boundary::check_inlets(&grid, &bc)?;
-        let bnd = Boundary::classify(&grid, &boundary::patches(&bc))?;
+        let bnd = Boundary::classify(&grid, &boundary::patches(&bc), bc.inlets.len())?;
         let unknown = std::array::from_fn(|d| lattice::unknowns(&grid, &bnd.kinds[d], d));
         let (links, face_link) = lattice::links(&grid, &bnd.kinds);
         let n = grid.cells();
@@ -155,16 +155,11 @@ impl GasSolver {
     /// Continues from `state`, taken by [`GasSolver::state`] of a solver on the same
     /// grid; refuses one of another size.
     pub fn restore(&mut self, state: GasState) -> Result<(), GasError> {
-        let sizes_match = state.p.len() == self.p.len()
-            && state.eps.len() == self.por.eps.len()
-            && (0..3).all(|d| state.u[d].len() == self.u[d].len());
-        if !sizes_match {
-            return Err(GasError::Field {
-                field: "state",
-                index: state.p.len(),
-                value: self.p.len() as f64,
-                allowed: "a state of a solver on the same grid",
-            });
+        let cells = self.grid.cells();
+        check_len("state.p", state.p.len(), cells, "cell")?;
+        check_len("state.eps", state.eps.len(), cells, "cell")?;
+        for d in 0..3 {
+            check_len("state.u", state.u[d].len(), self.u[d].len(), "face")?;
         }
         self.set_porosity(&state.eps)?;
         self.u = state.u;
@@ -306,15 +301,7 @@ impl GasSolver {
             |a| a >= 0.0,
             "finite and >= 0",
         )?;
-        if ex.explicit.len() != n {
-            return Err(GasError::Field {
-                field: "exchange.explicit",
-                index: ex.explicit.len(),
-                value: n as f64,
-                allowed: "one entry per cell",
-            });
-        }
-        Ok(())
+        check_len("exchange.explicit", ex.explicit.len(), n, "cell")
     }
 
     /// Refuses a pressure or velocity that turned non-finite, naming the cell.
@@ -333,7 +320,7 @@ impl GasSolver {
                 let (i, j, k) = (f % nf[0], (f / nf[0]) % nf[1], f / (nf[0] * nf[1]));
                 return Err(GasError::NonFinite {
                     what: "velocity",
-                    cell: g.cell(i.min(g.n[0] - 1), j.min(g.n[1] - 1), k.min(g.n[2] - 1)),
+                    cell: g.index(i.min(g.n[0] - 1), j.min(g.n[1] - 1), k.min(g.n[2] - 1)),
                     step: self.steps,
                 });
             }
@@ -346,6 +333,9 @@ impl GasSolver {
 fn check_settings(settings: &GasSettings) -> Result<(), GasError> {
     check(settings.rho > 0.0, "rho", settings.rho, "> 0 kg/m^3")?;
     check(settings.mu > 0.0, "mu", settings.mu, "> 0 Pa s")?;
+    for g in settings.gravity {
+        check(true, "gravity", g, "finite (m/s^2) in every component")?;
+    }
     check(
         settings.correctors >= 1,
         "correctors",
@@ -379,14 +369,7 @@ fn check_field(
     ok: impl Fn(f64) -> bool,
     allowed: &'static str,
 ) -> Result<(), GasError> {
-    if v.len() != n {
-        return Err(GasError::Field {
-            field,
-            index: v.len(),
-            value: n as f64,
-            allowed: "one value per cell",
-        });
-    }
+    check_len(field, v.len(), n, "cell")?;
     match v.iter().position(|&x| !(x.is_finite() && ok(x))) {
         Some(index) => Err(GasError::Field {
             field,
@@ -395,5 +378,24 @@ fn check_field(
             allowed,
         }),
         None => Ok(()),
+    }
+}
+
+/// Refuses a slice `field` of `len` entries where `expected` (one per `per`) are needed.
+fn check_len(
+    field: &'static str,
+    len: usize,
+    expected: usize,
+    per: &'static str,
+) -> Result<(), GasError> {
+    if len == expected {
+        Ok(())
+    } else {
+        Err(GasError::Length {
+            field,
+            len,
+            expected,
+            per,
+        })
     }
 }

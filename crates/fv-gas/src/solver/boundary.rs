@@ -183,22 +183,63 @@ pub(crate) struct Boundary {
     pub beyond: [Vec<[Tangential; 6]>; 3],
     /// Whether any face is an outlet (else the pressure needs a reference cell).
     pub has_outlet: bool,
+    /// Per inlet of [`Boundaries::inlets`]: its faces `(d, f)` and whether each is on a
+    /// high side (inflow along −d).
+    pub inlet_faces: Vec<Vec<(usize, usize, bool)>>,
 }
 
 impl Boundary {
     /// Classifies every boundary point of `grid` by the first of `patches` covering it
-    /// (else [`DEFAULT`]).
-    pub fn classify(grid: &Grid, patches: &[Patch]) -> Result<Self, GasError> {
-        let kinds = std::array::from_fn(|d| face_kinds(grid, patches, d));
-        let beyond = std::array::from_fn(|d| beyond(grid, patches, d));
+    /// (else [`DEFAULT`]); `inlets` is the number of inlets the patches refer to.
+    /// Refuses inlets that share a face, cover none, or blow into a closed domain.
+    pub fn classify(grid: &Grid, patches: &[Patch], inlets: usize) -> Result<Self, GasError> {
+        let mut inlet_faces = vec![Vec::new(); inlets];
+        let mut kinds: [Vec<FaceKind>; 3] = Default::default();
+        for (d, kinds_d) in kinds.iter_mut().enumerate().take(grid.dims) {
+            *kinds_d = face_kinds(grid, patches, d, &mut inlet_faces)?;
+        }
         let has_outlet = kinds
             .iter()
-            .any(|k: &Vec<FaceKind>| k.iter().any(|f| matches!(f, FaceKind::Outlet { .. })));
-        Ok(Self {
+            .any(|k| k.iter().any(|f| matches!(f, FaceKind::Outlet { .. })));
+        let bnd = Self {
+            beyond: std::array::from_fn(|d| beyond(grid, patches, d)),
             kinds,
-            beyond,
             has_outlet,
-        })
+            inlet_faces,
+        };
+        for patch in patches {
+            if let Condition::Inlet { velocity, inlet } = patch.condition {
+                bnd.check_covers_a_face(grid, patch, inlet)?;
+                bnd.check_inflow(inlet, velocity)?;
+            }
+        }
+        Ok(bnd)
+    }
+
+    /// Refuses an inlet velocity other than 0 where no mass can leave.
+    pub fn check_inflow(&self, inlet: usize, velocity: f64) -> Result<(), GasError> {
+        if self.has_outlet || velocity == 0.0 {
+            Ok(())
+        } else {
+            Err(GasError::ClosedInflow { inlet, velocity })
+        }
+    }
+
+    fn check_covers_a_face(
+        &self,
+        grid: &Grid,
+        patch: &Patch,
+        inlet: usize,
+    ) -> Result<(), GasError> {
+        if self.inlet_faces[inlet].is_empty() {
+            return Err(GasError::InletNoFace {
+                inlet,
+                x_min: patch.extent[0][0],
+                x_max: patch.extent[0][1],
+                spacing: grid.h[0],
+            });
+        }
+        Ok(())
     }
 }
 
@@ -233,24 +274,47 @@ fn for_each_face(grid: &Grid, d: usize, mut f: impl FnMut([usize; 3], usize)) {
     }
 }
 
-fn face_kinds(grid: &Grid, patches: &[Patch], d: usize) -> Vec<FaceKind> {
-    if d >= grid.dims {
-        return Vec::new();
-    }
+fn face_kinds(
+    grid: &Grid,
+    patches: &[Patch],
+    d: usize,
+    inlet_faces: &mut [Vec<(usize, usize, bool)>],
+) -> Result<Vec<FaceKind>, GasError> {
     let mut kinds = Vec::with_capacity(grid.faces(d));
-    for_each_face(grid, d, |p, _| {
+    let mut overlap = None;
+    for_each_face(grid, d, |p, f| {
         let q = p[d];
-        kinds.push(if q > 0 && q < grid.n[d] {
-            FaceKind::Interior
-        } else {
-            let side = Side {
-                axis: d,
-                high: q == grid.n[d],
-            };
-            condition_at(patches, side, face_centre(grid, d, p)).face_kind(side)
-        });
+        if q > 0 && q < grid.n[d] {
+            kinds.push(FaceKind::Interior);
+            return;
+        }
+        let side = Side {
+            axis: d,
+            high: q == grid.n[d],
+        };
+        let x = face_centre(grid, d, p);
+        let condition = condition_at(patches, side, x);
+        if let Condition::Inlet { inlet, .. } = condition {
+            inlet_faces[inlet].push((d, f, side.high));
+            if let Some(second) = other_inlet(patches, side, x, inlet) {
+                overlap.get_or_insert(GasError::InletOverlap {
+                    first: inlet,
+                    second,
+                    at: x,
+                });
+            }
+        }
+        kinds.push(condition.face_kind(side));
     });
-    kinds
+    overlap.map_or(Ok(kinds), Err)
+}
+
+/// An inlet other than `first` covering the boundary point `x` of `side`.
+fn other_inlet(patches: &[Patch], side: Side, x: [f64; 3], first: usize) -> Option<usize> {
+    patches.iter().find_map(|p| match p.condition {
+        Condition::Inlet { inlet, .. } if inlet != first && p.covers(side, x) => Some(inlet),
+        _ => None,
+    })
 }
 
 fn beyond(grid: &Grid, patches: &[Patch], d: usize) -> Vec<[Tangential; 6]> {

@@ -65,7 +65,7 @@ impl GasSolver {
             let um = 0.5
                 * (self.u[d][g.face(d, c[0], c[1], c[2])]
                     + self.u[d][g.face(d, hi[0], hi[1], hi[2])]);
-            Some(rho * self.por.eps[g.cell(c[0], c[1], c[2])] * um)
+            Some(rho * self.por.eps[g.index(c[0], c[1], c[2])] * um)
         } else {
             // At the e-face row lo_row + 1, between the cells p[d] - 1 and p[d].
             if p[d] == 0 || p[d] >= g.n[d] {

@@ -39,14 +39,14 @@ pub(crate) fn unknowns(grid: &Grid, kinds: &[FaceKind], d: usize) -> Vec<Unknown
                 let mut lo = p;
                 lo[d] -= 1;
                 let hi = if p[d] < grid.n[d] {
-                    grid.cell(i, j, k)
+                    grid.index(i, j, k)
                 } else {
                     usize::MAX
                 };
                 list.push(Unknown {
                     f,
                     nbf: neighbours(grid, kinds, d, p, f),
-                    lo: grid.cell(lo[0], lo[1], lo[2]),
+                    lo: grid.index(lo[0], lo[1], lo[2]),
                     hi,
                     p_out,
                 });
@@ -95,7 +95,7 @@ pub(crate) fn links(grid: &Grid, kinds: &[Vec<FaceKind>; 3]) -> (Vec<[usize; 2]>
                         let mut lo = [i, j, k];
                         lo[d] -= 1;
                         fl[f] = links.len();
-                        links.push([grid.cell(lo[0], lo[1], lo[2]), grid.cell(i, j, k)]);
+                        links.push([grid.index(lo[0], lo[1], lo[2]), grid.index(i, j, k)]);
                     }
                 }
             }

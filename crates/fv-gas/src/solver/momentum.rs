@@ -62,11 +62,11 @@ impl GasSolver {
         let g = &self.grid;
         let mut lo = p;
         lo[d] -= 1;
-        let clo = g.cell(lo[0], lo[1], lo[2]);
+        let clo = g.index(lo[0], lo[1], lo[2]);
         match self.bnd.kinds[d][f] {
             FaceKind::Outlet { .. } => (ex.implicit[clo], ex.explicit[clo][d]),
             _ => {
-                let chi = g.cell(p[0], p[1], p[2]);
+                let chi = g.index(p[0], p[1], p[2]);
                 (
                     0.5 * (ex.implicit[clo] + ex.implicit[chi]),
                     0.5 * (ex.explicit[clo][d] + ex.explicit[chi][d]),
@@ -98,7 +98,7 @@ impl GasSolver {
                     }
                     let mut c = p;
                     c[e] = if s < 0 { q as usize } else { p[e] };
-                    let coef = self.por.eps[g.cell(c[0], c[1], c[2])] * mu / (g.h[e] * g.h[e]);
+                    let coef = self.por.eps[g.index(c[0], c[1], c[2])] * mu / (g.h[e] * g.h[e]);
                     let mut r = p;
                     r[e] = q as usize;
                     *a_p += coef;

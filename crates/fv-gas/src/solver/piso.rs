@@ -64,10 +64,10 @@ impl GasSolver {
                         if [i, j, k][d] > 0 {
                             let mut q = [i, j, k];
                             q[d] -= 1;
-                            self.rhs[g.cell(q[0], q[1], q[2])] -= flux;
+                            self.rhs[g.index(q[0], q[1], q[2])] -= flux;
                         }
                         if [i, j, k][d] < g.n[d] {
-                            self.rhs[g.cell(i, j, k)] += flux;
+                            self.rhs[g.index(i, j, k)] += flux;
                         }
                     }
                 }

@@ -126,11 +126,11 @@ impl Porosity {
                         FaceKind::Fixed { eps, .. } => eps,
                         FaceKind::Outlet { .. } => {
                             lo[d] -= 1;
-                            src[g.cell(lo[0], lo[1], lo[2])]
+                            src[g.index(lo[0], lo[1], lo[2])]
                         }
                         FaceKind::Interior => {
                             lo[d] -= 1;
-                            0.5 * (src[g.cell(lo[0], lo[1], lo[2])] + src[g.cell(i, j, k)])
+                            0.5 * (src[g.index(lo[0], lo[1], lo[2])] + src[g.index(i, j, k)])
                         }
                     };
                 }
@@ -154,7 +154,7 @@ impl Porosity {
                             let mut c = q;
                             c[a] = ca as usize;
                             c[b] = cb as usize;
-                            sum += self.eps[g.cell(c[0], c[1], c[2])];
+                            sum += self.eps[g.index(c[0], c[1], c[2])];
                             cnt += 1.0;
                         }
                     }

@@ -17,7 +17,7 @@ impl GasSolver {
         }
         let mut lo = p;
         lo[d] -= 1;
-        let (clo, chi) = (g.cell(lo[0], lo[1], lo[2]), g.cell(p[0], p[1], p[2]));
+        let (clo, chi) = (g.index(lo[0], lo[1], lo[2]), g.index(p[0], p[1], p[2]));
         let div = |c: [usize; 3]| -> f64 {
             (0..g.dims)
                 .map(|e| {
