@@ -48,6 +48,10 @@ pub struct GasState {
     p: Vec<f64>,
     eps: Vec<f64>,
     steps: u64,
+    /// The velocity of each inlet (m/s), as set by [`GasSolver::set_inlet_velocity`]
+    /// (empty in a state written before inlets could change: the solver's own kept).
+    #[cfg_attr(feature = "serde", serde(default))]
+    inlet_velocity: Vec<f64>,
 }
 
 /// Most sub-steps [`GasSolver::step_adaptive`] cuts a step into before giving up.
@@ -149,6 +153,7 @@ impl GasSolver {
             p: self.p.clone(),
             eps: self.por.eps.clone(),
             steps: self.steps,
+            inlet_velocity: self.bc.inlets.iter().map(|i| i.velocity).collect(),
         }
     }
 
@@ -160,6 +165,18 @@ impl GasSolver {
         check_len("state.eps", state.eps.len(), cells, "cell")?;
         for d in 0..3 {
             check_len("state.u", state.u[d].len(), self.u[d].len(), "face")?;
+        }
+        if !state.inlet_velocity.is_empty() {
+            let count = self.bc.inlets.len();
+            check_len(
+                "state.inlet_velocity",
+                state.inlet_velocity.len(),
+                count,
+                "inlet",
+            )?;
+            for (index, &v) in state.inlet_velocity.iter().enumerate() {
+                self.set_inlet_velocity(index, v)?;
+            }
         }
         self.set_porosity(&state.eps)?;
         self.u = state.u;
@@ -178,6 +195,23 @@ impl GasSolver {
     #[must_use]
     pub fn boundaries(&self) -> &Boundaries {
         &self.bc
+    }
+
+    /// Sets the upward superficial velocity (m/s) of inlet `index` of
+    /// [`Boundaries::inlets`] from the next step on (the faces show it once that step
+    /// has started). The pressure matrix does not depend on it, so it is not
+    /// refactorised. Refuses an index out of range, a non-finite velocity, and a
+    /// non-zero one into a closed domain.
+    pub fn set_inlet_velocity(&mut self, index: usize, velocity: f64) -> Result<(), GasError> {
+        let count = self.bc.inlets.len();
+        if index >= count {
+            return Err(GasError::InletIndex { index, count });
+        }
+        check(velocity.is_finite(), "inlet.velocity", velocity, "finite")?;
+        self.bnd.check_inflow(index, velocity)?;
+        self.bc.inlets[index].velocity = velocity;
+        self.bnd.set_inlet_velocity(index, velocity);
+        Ok(())
     }
 
     /// The settings.

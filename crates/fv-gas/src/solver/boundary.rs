@@ -241,6 +241,14 @@ impl Boundary {
         }
         Ok(())
     }
+
+    /// Sets the velocity of every face of `inlet` (its porosity stays 1).
+    pub fn set_inlet_velocity(&mut self, inlet: usize, velocity: f64) {
+        for &(d, f, high) in &self.inlet_faces[inlet] {
+            let u = if high { -velocity } else { velocity };
+            self.kinds[d][f] = FaceKind::Fixed { u, eps: 1.0 };
+        }
+    }
 }
 
 /// The condition at boundary point `x` of `side`.
