@@ -1,7 +1,8 @@
 //! Volume-averaged finite-volume gas solver (the seed's §2.2, eqs. 3–5, and §2.4: a
-//! pressure-based PISO solver), usable alone for single-phase or porous-media flow.
-//!
-//! Continuity and momentum with a porosity field `eps_g` supplied by the caller:
+//! pressure-based PISO solver): the gas phase of the CFD–DEM fluidized bed, usable alone
+//! for single-phase or porous-media flow. The caller supplies the porosity `eps_g` and
+//! the interphase exchange per cell each step; the solver returns face velocities and
+//! cell pressures.
 //!
 //! ```text
 //! ∂eps_g/∂t + ∇·(eps_g u) = 0                                               (eq. 3, rho const)
@@ -26,6 +27,35 @@
 //! step: a momentum predictor (Gauss–Seidel on the implicit system), then PISO correctors,
 //! each recomputing the explicit neighbour sum `H(u)` and solving the pressure equation
 //! with faer's sparse Cholesky (symbolic factorisation once per grid).
+//!
+//! # Main types
+//!
+//! - [`Grid`]: the uniform box of cells (pseudo-2D [`Grid::planar`] or [`Grid::spatial`])
+//!   and its cell and face indexing.
+//! - [`GasSolver`]: the state and the step ([`GasSolver::step`], or
+//!   [`GasSolver::step_adaptive`] to sub-step under the Courant limit), with
+//!   [`GasState`] for checkpoints.
+//! - [`GasSettings`] (gas properties, schemes), [`Boundaries`] ([`Inlet`]s on the bottom,
+//!   a [`Top`] outlet or moving wall; walls elsewhere), [`Exchange`] (the `A`, `b` above),
+//!   [`GasError`] for everything refused.
+//!
+//! # Adding a boundary condition
+//!
+//! Boundaries are data. `boundary::patches` (src/solver/boundary.rs) turns
+//! [`Boundaries`] into a list of patches — a side of the box, the part of it covered,
+//! and a condition (wall, inlet, outlet) — and `Boundary::classify` walks every boundary
+//! point once, by the first patch covering it (walls at rest where none does), filling
+//! `kinds` (per face: interior, outlet with its pressure, or fixed normal velocity and
+//! porosity), `beyond` (per face and direction: the tangential condition of the side
+//! where the face's lattice line ends) and `inlet_faces` (which faces each inlet sets,
+//! for [`GasSolver::set_inlet_velocity`]). The step reads only these arrays. A side
+//! inlet, a second outlet on a high side or a wall moving elsewhere is one more patch in
+//! `patches` (and a field in [`Boundaries`]); a new kind of condition is one more
+//! `Condition` variant, with its face kind and tangential condition. An outlet on a
+//! low side or a periodic pair would also need the unknown-face stencils of
+//! src/solver/lattice.rs. Add a test in tests/validation.rs that checks the new
+//! condition against something it must satisfy (a flux balance, an analytic profile),
+//! and keep tests/golden.rs unchanged.
 //!
 //! ```
 //! use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, Inlet, Top};
