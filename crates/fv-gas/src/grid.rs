@@ -172,8 +172,12 @@ impl Grid {
     #[inline]
     #[must_use]
     pub fn face(&self, d: usize, i: usize, j: usize, k: usize) -> usize {
-        let f = self.face_dims(d);
-        i + f[0] * (j + f[1] * k)
+        // `face_dims(d)` without building the array: only the counts along x and y
+        // enter the index.
+        assert!(d < 3, "Grid::face(d = {d}, ..): expected d = 0, 1 or 2");
+        let fx = self.n[0] + usize::from(d == 0);
+        let fy = self.n[1] + usize::from(d == 1);
+        i + fx * (j + fy * k)
     }
 
     /// Centre of cell `c` (m).

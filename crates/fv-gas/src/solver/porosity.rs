@@ -37,6 +37,15 @@ pub(crate) struct Porosity {
     edge: [Vec<f64>; 3],
     /// Node counts of each plane's edge lattice.
     edge_dims: [[usize; 3]; 3],
+    /// The cells around each edge of each plane, found once.
+    edge_cells: [Vec<EdgeCells>; 3],
+}
+
+/// The up to four cells around a lattice edge, in the order their porosities are summed.
+#[derive(Debug, Clone, Copy)]
+struct EdgeCells {
+    cells: [usize; 4],
+    count: usize,
 }
 
 impl Porosity {
@@ -66,6 +75,12 @@ impl Porosity {
                 vec![1.0; m[0] * m[1] * m[2]]
             }),
             edge_dims,
+            edge_cells: std::array::from_fn(|pl| {
+                if PLANES[pl].1 >= grid.dims {
+                    return Vec::new();
+                }
+                edge_cells(grid, pl, edge_dims[pl])
+            }),
         }
     }
 
@@ -109,7 +124,7 @@ impl Porosity {
         }
         for (pl, &(_, b)) in PLANES.iter().enumerate() {
             if b < grid.dims {
-                self.refresh_edges(grid, pl);
+                self.refresh_edges(pl);
             }
         }
     }
@@ -138,30 +153,45 @@ impl Porosity {
         }
     }
 
-    fn refresh_edges(&mut self, g: &Grid, pl: usize) {
-        let (a, b) = PLANES[pl];
-        let m = self.edge_dims[pl];
-        for k in 0..m[2] {
-            for j in 0..m[1] {
-                for i in 0..m[0] {
-                    let q = [i, j, k];
-                    let (mut sum, mut cnt) = (0.0, 0.0);
-                    for ca in [q[a] as isize - 1, q[a] as isize] {
-                        for cb in [q[b] as isize - 1, q[b] as isize] {
-                            if ca < 0 || cb < 0 || ca >= g.n[a] as isize || cb >= g.n[b] as isize {
-                                continue;
-                            }
-                            let mut c = q;
-                            c[a] = ca as usize;
-                            c[b] = cb as usize;
-                            sum += self.eps[g.index(c[0], c[1], c[2])];
-                            cnt += 1.0;
+    fn refresh_edges(&mut self, pl: usize) {
+        for (out, around) in self.edge[pl].iter_mut().zip(&self.edge_cells[pl]) {
+            let (mut sum, mut cnt) = (0.0, 0.0);
+            for &c in &around.cells[..around.count] {
+                sum += self.eps[c];
+                cnt += 1.0;
+            }
+            *out = if cnt > 0.0 { sum / cnt } else { 1.0 };
+        }
+    }
+}
+
+/// The cells around every edge node of plane `pl` (node counts `m`), in node order.
+fn edge_cells(g: &Grid, pl: usize, m: [usize; 3]) -> Vec<EdgeCells> {
+    let (a, b) = PLANES[pl];
+    let mut list = Vec::with_capacity(m[0] * m[1] * m[2]);
+    for k in 0..m[2] {
+        for j in 0..m[1] {
+            for i in 0..m[0] {
+                let q = [i, j, k];
+                let mut around = EdgeCells {
+                    cells: [0; 4],
+                    count: 0,
+                };
+                for ca in [q[a] as isize - 1, q[a] as isize] {
+                    for cb in [q[b] as isize - 1, q[b] as isize] {
+                        if ca < 0 || cb < 0 || ca >= g.n[a] as isize || cb >= g.n[b] as isize {
+                            continue;
                         }
+                        let mut c = q;
+                        c[a] = ca as usize;
+                        c[b] = cb as usize;
+                        around.cells[around.count] = g.index(c[0], c[1], c[2]);
+                        around.count += 1;
                     }
-                    self.edge[pl][i + m[0] * (j + m[1] * k)] =
-                        if cnt > 0.0 { sum / cnt } else { 1.0 };
                 }
+                list.push(around);
             }
         }
     }
+    list
 }
