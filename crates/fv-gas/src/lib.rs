@@ -48,7 +48,8 @@
 //! `kinds` (per face: interior, outlet with its pressure, or fixed normal velocity and
 //! porosity), `beyond` (per face and direction: the tangential condition of the side
 //! where the face's lattice line ends) and `inlet_faces` (which faces each inlet sets,
-//! for [`GasSolver::set_inlet_velocity`]). The step reads only these arrays. A side
+//! for [`GasSolver::set_inlet_velocity`]). The step reads only these arrays and the
+//! convection stencils built from them once (src/solver/convection.rs). A side
 //! inlet, a second outlet on a high side or a wall moving elsewhere is one more patch in
 //! `patches` (and a field in [`Boundaries`]); a new kind of condition is one more
 //! `Condition` variant, with its face kind and tangential condition. An outlet on a

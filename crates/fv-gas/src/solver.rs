@@ -17,6 +17,7 @@ mod stress;
 use crate::pressure::PressureSystem;
 use crate::{Boundaries, Exchange, GasError, GasSettings, Grid};
 use boundary::{Boundary, FaceKind};
+use convection::ConvectionStencils;
 use lattice::Unknown;
 use porosity::Porosity;
 
@@ -79,6 +80,10 @@ pub struct GasSolver {
     b: [Vec<f64>; 3],
     nb: [Vec<[f64; 6]>; 3],
     conv: Vec<f64>,
+    /// Where each control volume's convective fluxes come from, found once.
+    stencils: ConvectionStencils,
+    /// The velocities and ghost values the stencils index (convection scratch).
+    ext: Vec<f64>,
     /// `H / a_P` per face (PISO corrector scratch).
     hs: [Vec<f64>; 3],
     link_coef: Vec<f64>,
@@ -106,6 +111,8 @@ impl GasSolver {
         let bnd = Boundary::classify(&grid, &boundary::patches(&bc), bc.inlets.len())?;
         let unknown = std::array::from_fn(|d| lattice::unknowns(&grid, &bnd.kinds[d], d));
         let (links, face_link) = lattice::links(&grid, &bnd.kinds);
+        let por = Porosity::new(&grid);
+        let stencils = ConvectionStencils::new(&grid, &bnd, &por, &unknown)?;
         let n = grid.cells();
         let pressure = PressureSystem::new(n, links)?;
         let n_links = pressure.links.len();
@@ -117,13 +124,15 @@ impl GasSolver {
             unknown,
             u: per_face(&grid, 0.0),
             p: vec![0.0; n],
-            por: Porosity::new(&grid),
+            por,
             face_link,
             pressure,
             a_p: per_face(&grid, 0.0),
             b: per_face(&grid, 0.0),
             nb: per_face(&grid, [0.0; 6]),
             conv: Vec::new(),
+            stencils,
+            ext: Vec::new(),
             hs: per_face(&grid, 0.0),
             link_coef: vec![0.0; n_links],
             diag_extra: vec![0.0; n],

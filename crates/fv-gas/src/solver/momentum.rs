@@ -13,7 +13,9 @@ impl GasSolver {
         let g = self.grid;
         for d in 0..g.dims {
             let mut conv = std::mem::take(&mut self.conv);
-            self.convection_field(d, &mut conv);
+            let mut ext = std::mem::take(&mut self.ext);
+            self.convection_field(d, &mut conv, &mut ext);
+            self.ext = ext;
             let nf = g.face_dims(d);
             for k in 0..nf[2] {
                 for j in 0..nf[1] {

@@ -94,11 +94,24 @@ impl Porosity {
     /// `d`-face at `p` (the mean of the up to four cells touching it).
     #[inline]
     pub fn edge(&self, d: usize, e: usize, p: [usize; 3], a: isize) -> f64 {
+        let (pl, index) = self.edge_index(d, e, p, a);
+        self.edge[pl][index]
+    }
+
+    /// The plane and the index in it of the edge of [`Porosity::edge`].
+    #[inline]
+    pub fn edge_index(&self, d: usize, e: usize, p: [usize; 3], a: isize) -> (usize, usize) {
         let (pl, _, _) = plane(d, e);
         let mut q = p;
         q[e] = (a + 1) as usize;
         let m = self.edge_dims[pl];
-        self.edge[pl][q[0] + m[0] * (q[1] + m[1] * q[2])]
+        (pl, q[0] + m[0] * (q[1] + m[1] * q[2]))
+    }
+
+    /// The edge porosities of the plane of directions `d ≠ e`.
+    #[inline]
+    pub fn edges(&self, d: usize, e: usize) -> &[f64] {
+        &self.edge[plane(d, e).0]
     }
 
     /// Sets the porosity with no time derivative (old = new).
