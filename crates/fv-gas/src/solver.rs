@@ -8,6 +8,7 @@
 mod adaptive;
 mod boundary;
 mod convection;
+mod diffusion;
 mod lattice;
 mod momentum;
 mod piso;
@@ -18,6 +19,7 @@ use crate::pressure::PressureSystem;
 use crate::{Boundaries, Exchange, GasError, GasSettings, Grid};
 use boundary::{Boundary, FaceKind};
 use convection::ConvectionStencils;
+use diffusion::DiffusionStencils;
 use lattice::Unknown;
 use porosity::Porosity;
 
@@ -84,6 +86,8 @@ pub struct GasSolver {
     stencils: ConvectionStencils,
     /// The velocities and ghost values the stencils index (convection scratch).
     ext: Vec<f64>,
+    /// Where each unknown face's diffusion coefficients come from, found once.
+    diffusion: DiffusionStencils,
     /// `H / a_P` per face (PISO corrector scratch).
     hs: [Vec<f64>; 3],
     link_coef: Vec<f64>,
@@ -113,6 +117,7 @@ impl GasSolver {
         let (links, face_link) = lattice::links(&grid, &bnd.kinds);
         let por = Porosity::new(&grid);
         let stencils = ConvectionStencils::new(&grid, &bnd, &por, &unknown)?;
+        let diffusion = DiffusionStencils::new(&grid, &bnd, &por, &unknown);
         let n = grid.cells();
         let pressure = PressureSystem::new(n, links)?;
         let n_links = pressure.links.len();
@@ -133,6 +138,7 @@ impl GasSolver {
             conv: Vec::new(),
             stencils,
             ext: Vec::new(),
+            diffusion,
             hs: per_face(&grid, 0.0),
             link_coef: vec![0.0; n_links],
             diag_extra: vec![0.0; n],

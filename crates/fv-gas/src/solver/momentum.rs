@@ -2,7 +2,7 @@
 //! assembly and the predictor that solves it with the old pressure.
 
 use super::GasSolver;
-use super::boundary::{FaceKind, Tangential};
+use super::boundary::FaceKind;
 use super::lattice::Unknown;
 use crate::{Exchange, PressureForm};
 
@@ -17,32 +17,28 @@ impl GasSolver {
             self.convection_field(d, &mut conv, &mut ext);
             self.ext = ext;
             let nf = g.face_dims(d);
-            for k in 0..nf[2] {
-                for j in 0..nf[1] {
-                    for i in 0..nf[0] {
-                        let f = g.face(d, i, j, k);
-                        if !self.bnd.kinds[d][f].is_fixed() {
-                            self.assemble_face(d, [i, j, k], f, conv[f], dt, ex);
-                        }
-                    }
-                }
+            for k in 0..self.unknown[d].len() {
+                let f = self.unknown[d][k].f;
+                let p = [f % nf[0], (f / nf[0]) % nf[1], f / (nf[0] * nf[1])];
+                self.assemble_face(d, k, p, conv[f], dt, ex);
             }
             self.conv = conv;
         }
     }
 
-    /// The momentum equation of the unknown `d`-face `f` at lattice point `p`, whose
-    /// net convective outflow is `conv`.
+    /// The momentum equation of the `k`-th unknown `d`-face, at lattice point `p`,
+    /// whose net convective outflow is `conv`.
     fn assemble_face(
         &mut self,
         d: usize,
+        k: usize,
         p: [usize; 3],
-        f: usize,
         conv: f64,
         dt: f64,
         ex: &Exchange,
     ) {
         let rho = self.settings.rho;
+        let f = self.unknown[d][k].f;
         let eps_f = self.por.face(d, f);
         let eps_f_old = self.por.face_old[d][f];
         let (a_ex, b_ex) = self.face_exchange(d, p, f, ex);
@@ -52,7 +48,7 @@ impl GasSolver {
             + b_ex
             + self.explicit_stress(d, p);
         let mut nb = [0.0; 6];
-        self.add_diffusion(d, p, f, &mut a_p, &mut b, &mut nb);
+        self.add_diffusion(d, k, &mut a_p, &mut b, &mut nb);
         self.a_p[d][f] = a_p;
         self.b[d][f] = b;
         self.nb[d][f] = nb;
@@ -73,56 +69,6 @@ impl GasSolver {
                     0.5 * (ex.implicit[clo] + ex.implicit[chi]),
                     0.5 * (ex.explicit[clo][d] + ex.explicit[chi][d]),
                 )
-            }
-        }
-    }
-
-    /// Adds the implicit Laplacian `∇·(eps mu ∇u_d)` of the `d`-face at `p` to `a_P`,
-    /// `b` (known boundary values) and the neighbour coefficients.
-    fn add_diffusion(
-        &self,
-        d: usize,
-        p: [usize; 3],
-        f: usize,
-        a_p: &mut f64,
-        b: &mut f64,
-        nb: &mut [f64; 6],
-    ) {
-        let g = &self.grid;
-        let (mu, nf) = (self.settings.mu, g.face_dims(d));
-        for e in 0..g.dims {
-            for (side, s) in [(0usize, -1isize), (1, 1)] {
-                let slot = 2 * e + side;
-                let q = p[e] as isize + s;
-                if e == d {
-                    if q < 0 || q >= nf[e] as isize {
-                        continue; // beyond an outlet: zero gradient
-                    }
-                    let mut c = p;
-                    c[e] = if s < 0 { q as usize } else { p[e] };
-                    let coef = self.por.eps[g.index(c[0], c[1], c[2])] * mu / (g.h[e] * g.h[e]);
-                    let mut r = p;
-                    r[e] = q as usize;
-                    *a_p += coef;
-                    match self.bnd.kinds[d][g.face(d, r[0], r[1], r[2])] {
-                        FaceKind::Fixed { u, .. } => *b += coef * u,
-                        _ => nb[slot] = coef,
-                    }
-                } else {
-                    let lo_row = if s < 0 {
-                        p[e] as isize - 1
-                    } else {
-                        p[e] as isize
-                    };
-                    let coef = self.por.edge(d, e, p, lo_row) * mu / (g.h[e] * g.h[e]);
-                    if q >= 0 && q < g.n[e] as isize {
-                        *a_p += coef;
-                        nb[slot] = coef;
-                    } else if let Tangential::Value(v) = self.bnd.beyond[d][f][slot] {
-                        *a_p += 2.0 * coef;
-                        *b += 2.0 * coef * v;
-                    }
-                }
             }
         }
     }
