@@ -22,6 +22,7 @@ use convection::ConvectionStencils;
 use diffusion::DiffusionStencils;
 use lattice::Unknown;
 use porosity::Porosity;
+use stress::StressStencils;
 
 /// What one step did.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,6 +89,8 @@ pub struct GasSolver {
     ext: Vec<f64>,
     /// Where each unknown face's diffusion coefficients come from, found once.
     diffusion: DiffusionStencils,
+    /// What each unknown face's explicit stress reads, found once.
+    stress: StressStencils,
     /// `H / a_P` per face (PISO corrector scratch).
     hs: [Vec<f64>; 3],
     link_coef: Vec<f64>,
@@ -118,6 +121,7 @@ impl GasSolver {
         let por = Porosity::new(&grid);
         let stencils = ConvectionStencils::new(&grid, &bnd, &por, &unknown)?;
         let diffusion = DiffusionStencils::new(&grid, &bnd, &por, &unknown);
+        let stress = StressStencils::new(&grid, &por, &unknown);
         let n = grid.cells();
         let pressure = PressureSystem::new(n, links)?;
         let n_links = pressure.links.len();
@@ -139,6 +143,7 @@ impl GasSolver {
             stencils,
             ext: Vec::new(),
             diffusion,
+            stress,
             hs: per_face(&grid, 0.0),
             link_coef: vec![0.0; n_links],
             diag_extra: vec![0.0; n],

@@ -46,7 +46,7 @@ impl GasSolver {
         let mut b = eps_f_old * rho * self.u[d][f] / dt - conv
             + eps_f * rho * self.settings.gravity[d]
             + b_ex
-            + self.explicit_stress(d, p);
+            + self.explicit_stress(d, k);
         let mut nb = [0.0; 6];
         self.add_diffusion(d, k, &mut a_p, &mut b, &mut nb);
         self.a_p[d][f] = a_p;

@@ -90,15 +90,9 @@ impl Porosity {
         self.face[d][f]
     }
 
-    /// Porosity at the edge between lattice rows `a` and `a + 1` along `e` of the
-    /// `d`-face at `p` (the mean of the up to four cells touching it).
-    #[inline]
-    pub fn edge(&self, d: usize, e: usize, p: [usize; 3], a: isize) -> f64 {
-        let (pl, index) = self.edge_index(d, e, p, a);
-        self.edge[pl][index]
-    }
-
-    /// The plane and the index in it of the edge of [`Porosity::edge`].
+    /// The plane and the index in it of the edge between lattice rows `a` and `a + 1`
+    /// along `e` of the `d`-face at `p` (whose porosity is the mean of the up to four
+    /// cells touching it).
     #[inline]
     pub fn edge_index(&self, d: usize, e: usize, p: [usize; 3], a: isize) -> (usize, usize) {
         let (pl, _, _) = plane(d, e);

@@ -1,58 +1,115 @@
 //! The explicit part of the viscous stress divergence (eq. 5 less its Laplacian, which
-//! the momentum matrix carries implicitly).
+//! the momentum matrix carries implicitly). The faces, cells and edges each unknown
+//! face's term reads are found once ([`StressStencils::new`]).
 
 use super::GasSolver;
+use super::lattice::Unknown;
+use super::porosity::Porosity;
+use crate::Grid;
+
+/// What the stress term of one interior face reads.
+#[derive(Debug, Clone, Copy)]
+struct StressStencil {
+    /// The cells below and above the face.
+    cells: [usize; 2],
+    /// Per cell (below, above) and axis `e`: the `e`-face on the cell's low side.
+    low_face: [[usize; 3]; 2],
+    /// Per axis `e ≠ d`: the edges (in the plane of `d` and `e`) of the face's control
+    /// volume below and above along `e`.
+    edges: [[usize; 2]; 3],
+}
+
+/// The stress stencils of every unknown face, per component (`None` at an outlet).
+#[derive(Debug, Clone)]
+pub(crate) struct StressStencils {
+    faces: [Vec<Option<StressStencil>>; 3],
+    /// Per axis `e`: the stride of the `e`-face lattice along `e`.
+    stride: [usize; 3],
+}
+
+impl StressStencils {
+    /// The stencils of every unknown face of `grid`.
+    pub fn new(grid: &Grid, por: &Porosity, unknown: &[Vec<Unknown>; 3]) -> Self {
+        let stride = std::array::from_fn(|e| {
+            let nf = grid.face_dims(e);
+            [1, nf[0], nf[0] * nf[1]][e]
+        });
+        let faces = std::array::from_fn(|d| {
+            unknown[d]
+                .iter()
+                .map(|x| stencil(grid, por, d, x.f))
+                .collect()
+        });
+        Self { faces, stride }
+    }
+}
+
+fn stencil(g: &Grid, por: &Porosity, d: usize, f: usize) -> Option<StressStencil> {
+    let nf = g.face_dims(d);
+    let p = [f % nf[0], (f / nf[0]) % nf[1], f / (nf[0] * nf[1])];
+    if p[d] == 0 || p[d] >= g.n[d] {
+        return None;
+    }
+    let mut lo = p;
+    lo[d] -= 1;
+    let low_face = [lo, p].map(|c| {
+        std::array::from_fn(|e| {
+            if e < g.dims {
+                g.face(e, c[0], c[1], c[2])
+            } else {
+                0
+            }
+        })
+    });
+    let edges = std::array::from_fn(|e| {
+        if e == d || e >= g.dims {
+            return [0; 2];
+        }
+        [p[e] as isize - 1, p[e] as isize].map(|a| por.edge_index(d, e, p, a).1)
+    });
+    Some(StressStencil {
+        cells: [g.index(lo[0], lo[1], lo[2]), g.index(p[0], p[1], p[2])],
+        low_face,
+        edges,
+    })
+}
 
 impl GasSolver {
-    /// The explicit part of eq. 5's stress divergence at an interior `d`-face:
+    /// The explicit part of eq. 5's stress divergence at the `k`-th unknown `d`-face:
     /// `Σ_e ∂/∂x_e (eps mu ∂u_e/∂x_d) − 2/3 ∂/∂x_d (eps mu ∇·u)` (the Laplacian part
-    /// `∇·(eps mu ∇u_d)` is implicit). On the staggered grid the first sum is the
-    /// discrete `∂/∂x_d` of the divergence when `eps` is uniform, so for uniform porosity
-    /// and divergence-free flow the whole term vanishes to round-off.
-    pub(super) fn explicit_stress(&self, d: usize, p: [usize; 3]) -> f64 {
+    /// `∇·(eps mu ∇u_d)` is implicit); 0 at an outlet. On the staggered grid the first
+    /// sum is the discrete `∂/∂x_d` of the divergence when `eps` is uniform, so for
+    /// uniform porosity and divergence-free flow the whole term vanishes to round-off.
+    pub(super) fn explicit_stress(&self, d: usize, k: usize) -> f64 {
+        let Some(st) = self.stress.faces[d][k] else {
+            return 0.0;
+        };
         let g = &self.grid;
         let mu = self.settings.mu;
-        if p[d] == 0 || p[d] >= g.n[d] {
-            return 0.0;
-        }
-        let mut lo = p;
-        lo[d] -= 1;
-        let (clo, chi) = (g.index(lo[0], lo[1], lo[2]), g.index(p[0], p[1], p[2]));
-        let div = |c: [usize; 3]| -> f64 {
-            (0..g.dims)
-                .map(|e| {
-                    let mut h = c;
-                    h[e] += 1;
-                    (self.u[e][g.face(e, h[0], h[1], h[2])]
-                        - self.u[e][g.face(e, c[0], c[1], c[2])])
-                        / g.h[e]
-                })
-                .sum()
+        let stride = &self.stress.stride;
+        // ∂u_e/∂x_e in the cell below (side 0) or above (side 1).
+        let jump = |side: usize, e: usize| -> f64 {
+            let low = st.low_face[side][e];
+            (self.u[e][low + stride[e]] - self.u[e][low]) / g.h[e]
         };
-        let d_dd = |c: [usize; 3]| -> f64 {
-            let mut h = c;
-            h[d] += 1;
-            (self.u[d][g.face(d, h[0], h[1], h[2])] - self.u[d][g.face(d, c[0], c[1], c[2])])
-                / g.h[d]
-        };
+        let div = |side: usize| -> f64 { (0..g.dims).map(|e| jump(side, e)).sum() };
+        let [clo, chi] = st.cells;
         let (ehi, elo) = (self.por.eps[chi], self.por.eps[clo]);
-        let mut t = mu * (ehi * d_dd(p) - elo * d_dd(lo)) / g.h[d];
-        t -= 2.0 / 3.0 * mu * (ehi * div(p) - elo * div(lo)) / g.h[d];
+        let mut t = mu * (ehi * jump(1, d) - elo * jump(0, d)) / g.h[d];
+        t -= 2.0 / 3.0 * mu * (ehi * div(1) - elo * div(0)) / g.h[d];
         for e in 0..g.dims {
             if e == d {
                 continue;
             }
-            // ∂u_e/∂x_d on the e-face rows p_e (below) and p_e + 1 (above) of this face.
+            // ∂u_e/∂x_d on the e-face rows p_e (row 0) and p_e + 1 (row 1) of this face.
             let grad = |row: usize| -> f64 {
-                let mut a = lo;
-                a[e] = row;
-                let mut b = p;
-                b[e] = row;
-                (self.u[e][g.face(e, b[0], b[1], b[2])] - self.u[e][g.face(e, a[0], a[1], a[2])])
+                let shift = row * stride[e];
+                (self.u[e][st.low_face[1][e] + shift] - self.u[e][st.low_face[0][e] + shift])
                     / g.h[d]
             };
-            let up = self.por.edge(d, e, p, p[e] as isize) * grad(p[e] + 1);
-            let down = self.por.edge(d, e, p, p[e] as isize - 1) * grad(p[e]);
+            let edges = self.por.edges(d, e);
+            let up = edges[st.edges[e][1]] * grad(1);
+            let down = edges[st.edges[e][0]] * grad(0);
             t += mu * (up - down) / g.h[e];
         }
         t
