@@ -20,7 +20,7 @@ use crate::{Boundaries, Exchange, GasError, GasSettings, Grid};
 use boundary::{Boundary, FaceKind};
 use convection::ConvectionStencils;
 use diffusion::DiffusionStencils;
-use lattice::Unknown;
+use lattice::{FixedFace, Unknown};
 use porosity::Porosity;
 use stress::StressStencils;
 
@@ -70,6 +70,8 @@ pub struct GasSolver {
     /// What every face is and what lies beyond it, classified once.
     bnd: Boundary,
     unknown: [Vec<Unknown>; 3],
+    /// The fixed faces, per component.
+    fixed: [Vec<FixedFace>; 3],
     /// Interstitial face velocities (m/s), one array per component.
     u: [Vec<f64>; 3],
     /// Cell pressure (Pa, gauge).
@@ -117,6 +119,7 @@ impl GasSolver {
         boundary::check_inlets(&grid, &bc)?;
         let bnd = Boundary::classify(&grid, &boundary::patches(&bc), bc.inlets.len())?;
         let unknown = std::array::from_fn(|d| lattice::unknowns(&grid, &bnd.kinds[d], d));
+        let fixed = std::array::from_fn(|d| lattice::fixed_faces(&grid, &bnd.kinds[d], d));
         let (links, face_link) = lattice::links(&grid, &bnd.kinds);
         let por = Porosity::new(&grid);
         let stencils = ConvectionStencils::new(&grid, &bnd, &por, &unknown)?;
@@ -131,6 +134,7 @@ impl GasSolver {
             bc,
             bnd,
             unknown,
+            fixed,
             u: per_face(&grid, 0.0),
             p: vec![0.0; n],
             por,

@@ -77,6 +77,45 @@ fn neighbours(grid: &Grid, kinds: &[FaceKind], d: usize, p: [usize; 3], f: usize
     nbf
 }
 
+/// A face whose velocity is prescribed (a wall or an inlet), with its boundary
+/// porosity and the cells below and above it that lie inside the grid.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FixedFace {
+    pub f: usize,
+    pub eps: f64,
+    pub below: Option<usize>,
+    pub above: Option<usize>,
+}
+
+/// The fixed `d`-faces, in face order.
+pub(crate) fn fixed_faces(grid: &Grid, kinds: &[FaceKind], d: usize) -> Vec<FixedFace> {
+    if d >= grid.dims {
+        return Vec::new();
+    }
+    let nf = grid.face_dims(d);
+    let mut list = Vec::new();
+    for k in 0..nf[2] {
+        for j in 0..nf[1] {
+            for i in 0..nf[0] {
+                let f = grid.face(d, i, j, k);
+                let FaceKind::Fixed { eps, .. } = kinds[f] else {
+                    continue;
+                };
+                let p = [i, j, k];
+                let mut q = p;
+                q[d] = q[d].wrapping_sub(1);
+                list.push(FixedFace {
+                    f,
+                    eps,
+                    below: (p[d] > 0).then(|| grid.index(q[0], q[1], q[2])),
+                    above: (p[d] < grid.n[d]).then(|| grid.index(i, j, k)),
+                });
+            }
+        }
+    }
+    list
+}
+
 /// The pressure links `[lo, hi]`, one per interior face in component then face order,
 /// and the link index of each interior face (`usize::MAX` elsewhere), per component.
 pub(crate) fn links(grid: &Grid, kinds: &[Vec<FaceKind>; 3]) -> (Vec<[usize; 2]>, [Vec<usize>; 3]) {

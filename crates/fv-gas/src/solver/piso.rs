@@ -1,7 +1,6 @@
 //! The PISO corrector: the pressure equation from continuity, and the velocity update.
 
 use super::GasSolver;
-use super::boundary::FaceKind;
 use crate::{GasError, PressureForm};
 
 impl GasSolver {
@@ -52,25 +51,14 @@ impl GasSolver {
 
     /// The fluxes through the fixed `d`-faces (walls, inlets) into the right-hand side.
     fn add_prescribed_fluxes(&mut self, d: usize) {
-        let g = self.grid;
-        let nf = g.face_dims(d);
-        let area = g.face_area(d);
-        for k in 0..nf[2] {
-            for j in 0..nf[1] {
-                for i in 0..nf[0] {
-                    let f = g.face(d, i, j, k);
-                    if let FaceKind::Fixed { u, eps } = self.bnd.kinds[d][f] {
-                        let flux = eps * area * u;
-                        if [i, j, k][d] > 0 {
-                            let mut q = [i, j, k];
-                            q[d] -= 1;
-                            self.rhs[g.index(q[0], q[1], q[2])] -= flux;
-                        }
-                        if [i, j, k][d] < g.n[d] {
-                            self.rhs[g.index(i, j, k)] += flux;
-                        }
-                    }
-                }
+        let area = self.grid.face_area(d);
+        for face in &self.fixed[d] {
+            let flux = face.eps * area * self.u[d][face.f];
+            if let Some(c) = face.below {
+                self.rhs[c] -= flux;
+            }
+            if let Some(c) = face.above {
+                self.rhs[c] += flux;
             }
         }
     }
