@@ -49,12 +49,13 @@
 //! porosity), `beyond` (per face and direction: the tangential condition of the side
 //! where the face's lattice line ends) and `inlet_faces` (which faces each inlet sets,
 //! for [`GasSolver::set_inlet_velocity`]). The step reads only these arrays and the
-//! convection stencils built from them once (src/solver/convection.rs). A side
+//! stencils built from them once (src/solver/{lattice, convection, diffusion,
+//! stress}.rs), which follow whatever the classification says. A side
 //! inlet, a second outlet on a high side or a wall moving elsewhere is one more patch in
 //! `patches` (and a field in [`Boundaries`]); a new kind of condition is one more
 //! `Condition` variant, with its face kind and tangential condition. An outlet on a
-//! low side or a periodic pair would also need the unknown-face stencils of
-//! src/solver/lattice.rs. Add a test in tests/validation.rs that checks the new
+//! low side or a periodic pair would also need the stencil builders to reach across
+//! the boundary. Add a test in tests/validation.rs that checks the new
 //! condition against something it must satisfy (a flux balance, an analytic profile),
 //! and keep tests/golden.rs unchanged.
 //!

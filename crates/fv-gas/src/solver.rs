@@ -1,9 +1,10 @@
 //! The staggered-grid PISO solver: its state, construction and one step. The parts of
 //! a step live in the child modules, one job each: `boundary` (classification of the
-//! boundary patches into per-face arrays), `lattice` (unknown faces and pressure links),
-//! `porosity` (face and edge caches), `convection`, `stress`, `momentum` (assembly and
-//! predictor), `piso` (corrector and pressure equation), `adaptive` (Courant limit and
-//! sub-stepping).
+//! boundary patches into per-face arrays), `lattice` (unknown and fixed faces, pressure
+//! links), `porosity` (face and edge caches), `convection`, `diffusion` and `stress`
+//! (each with its stencils, found once from the classified boundary), `momentum`
+//! (assembly and predictor), `piso` (corrector and pressure equation), `adaptive`
+//! (Courant limit and sub-stepping).
 
 mod adaptive;
 mod boundary;

@@ -7,17 +7,21 @@
 //!
 //! To add a boundary condition:
 //! 1. If it is a new kind of patch (a side inlet, a second outlet, a wall moving on
-//!    another side), push its [`Patch`] in [`patches`] — nothing else changes: a
-//!    [`Condition::Inlet`] or [`Condition::Wall`] may sit on any side, a
-//!    [`Condition::Outlet`] on any high side (x, y or z maximum).
+//!    another side), push its [`Patch`] in [`patches`] — the stencils of `lattice.rs`,
+//!    `convection.rs`, `diffusion.rs` and `stress.rs` are built from the classified
+//!    arrays and follow: a [`Condition::Inlet`] or [`Condition::Wall`] may sit on any
+//!    side, a [`Condition::Outlet`] on any high side (x, y or z maximum). The input
+//!    checks ([`check_inlets`], and [`GasError::InletNoFace`]'s message) describe
+//!    inlets on the bottom; say what a new placement allows there.
 //! 2. If it is a new [`Condition`], say in [`Condition::face_kind`] what it makes of the
 //!    faces normal to its side and in [`Condition::tangential`] what it imposes on the
 //!    velocity components along it.
 //! 3. Pin it with a test in `tests/validation.rs` (an analytic or conservation check)
 //!    and keep `tests/golden.rs` unchanged.
 //!
-//! An outlet on a low side or a periodic pair would also need the unknown-face stencils
-//! of `lattice.rs` to reach across the boundary; those are built from the face kinds.
+//! An outlet on a low side or a periodic pair would also need the stencil builders to
+//! reach across the boundary (the unknown faces' cells below and above, the lattice
+//! neighbours).
 
 use super::check;
 use crate::{Boundaries, GasError, Grid, Top};
