@@ -122,7 +122,7 @@ impl GasSolver {
         let unknown = std::array::from_fn(|d| lattice::unknowns(&grid, &bnd.kinds[d], d));
         let fixed = std::array::from_fn(|d| lattice::fixed_faces(&grid, &bnd.kinds[d], d));
         let (links, face_link) = lattice::links(&grid, &bnd.kinds);
-        let por = Porosity::new(&grid);
+        let por = Porosity::new(&grid, &fixed);
         let stencils = ConvectionStencils::new(&grid, &bnd, &por, &unknown)?;
         let diffusion = DiffusionStencils::new(&grid, &bnd, &por, &unknown);
         let stress = StressStencils::new(&grid, &por, &unknown);
@@ -162,9 +162,9 @@ impl GasSolver {
     /// Sets the velocity of every fixed face (walls, inlets) to its boundary value.
     fn impose_fixed_velocities(&mut self) {
         for d in 0..self.grid.dims {
-            for (f, kind) in self.bnd.kinds[d].iter().enumerate() {
-                if let FaceKind::Fixed { u, .. } = *kind {
-                    self.u[d][f] = u;
+            for x in &self.fixed[d] {
+                if let FaceKind::Fixed { u, .. } = self.bnd.kinds[d][x.f] {
+                    self.u[d][x.f] = u;
                 }
             }
         }
@@ -279,7 +279,7 @@ impl GasSolver {
             |e| e > 0.0 && e <= 1.0,
             "in (0, 1]",
         )?;
-        self.por.set(&self.grid, &self.bnd.kinds, eps);
+        self.por.set(&self.grid, &self.unknown, eps);
         Ok(())
     }
 
@@ -333,7 +333,7 @@ impl GasSolver {
             });
         }
         self.impose_fixed_velocities();
-        self.por.advance(&self.grid, &self.bnd.kinds, eps_new);
+        self.por.advance(&self.grid, &self.unknown, eps_new);
         self.assemble_momentum(dt, ex);
         let sweeps = self.predictor();
         for _ in 0..self.settings.correctors {

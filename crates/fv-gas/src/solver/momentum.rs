@@ -2,7 +2,6 @@
 //! assembly and the predictor that solves it with the old pressure.
 
 use super::GasSolver;
-use super::boundary::FaceKind;
 use super::lattice::Unknown;
 use crate::{Exchange, PressureForm};
 
@@ -16,32 +15,22 @@ impl GasSolver {
             let mut ext = std::mem::take(&mut self.ext);
             self.convection_field(d, &mut conv, &mut ext);
             self.ext = ext;
-            let nf = g.face_dims(d);
             for k in 0..self.unknown[d].len() {
                 let f = self.unknown[d][k].f;
-                let p = [f % nf[0], (f / nf[0]) % nf[1], f / (nf[0] * nf[1])];
-                self.assemble_face(d, k, p, conv[f], dt, ex);
+                self.assemble_face(d, k, conv[f], dt, ex);
             }
             self.conv = conv;
         }
     }
 
-    /// The momentum equation of the `k`-th unknown `d`-face, at lattice point `p`,
-    /// whose net convective outflow is `conv`.
-    fn assemble_face(
-        &mut self,
-        d: usize,
-        k: usize,
-        p: [usize; 3],
-        conv: f64,
-        dt: f64,
-        ex: &Exchange,
-    ) {
+    /// The momentum equation of the `k`-th unknown `d`-face, whose net convective
+    /// outflow is `conv`.
+    fn assemble_face(&mut self, d: usize, k: usize, conv: f64, dt: f64, ex: &Exchange) {
         let rho = self.settings.rho;
         let f = self.unknown[d][k].f;
         let eps_f = self.por.face(d, f);
         let eps_f_old = self.por.face_old[d][f];
-        let (a_ex, b_ex) = self.face_exchange(d, p, f, ex);
+        let (a_ex, b_ex) = self.face_exchange(d, k, ex);
         let mut a_p = eps_f * rho / dt + a_ex;
         let mut b = eps_f_old * rho * self.u[d][f] / dt - conv
             + eps_f * rho * self.settings.gravity[d]
@@ -54,22 +43,17 @@ impl GasSolver {
         self.nb[d][f] = nb;
     }
 
-    /// The exchange `(A, b_d)` at the `d`-face `f` at `p`: the mean of its two cells, or
-    /// the cell below at an outlet.
-    fn face_exchange(&self, d: usize, p: [usize; 3], f: usize, ex: &Exchange) -> (f64, f64) {
-        let g = &self.grid;
-        let mut lo = p;
-        lo[d] -= 1;
-        let clo = g.index(lo[0], lo[1], lo[2]);
-        match self.bnd.kinds[d][f] {
-            FaceKind::Outlet { .. } => (ex.implicit[clo], ex.explicit[clo][d]),
-            _ => {
-                let chi = g.index(p[0], p[1], p[2]);
-                (
-                    0.5 * (ex.implicit[clo] + ex.implicit[chi]),
-                    0.5 * (ex.explicit[clo][d] + ex.explicit[chi][d]),
-                )
-            }
+    /// The exchange `(A, b_d)` at the `k`-th unknown `d`-face: the mean of its two
+    /// cells, or the cell below at an outlet.
+    fn face_exchange(&self, d: usize, k: usize, ex: &Exchange) -> (f64, f64) {
+        let x = &self.unknown[d][k];
+        if x.hi == usize::MAX {
+            (ex.implicit[x.lo], ex.explicit[x.lo][d])
+        } else {
+            (
+                0.5 * (ex.implicit[x.lo] + ex.implicit[x.hi]),
+                0.5 * (ex.explicit[x.lo][d] + ex.explicit[x.hi][d]),
+            )
         }
     }
 

@@ -1,7 +1,7 @@
 //! The porosity in cells, and its caches on the faces and on the lattice edges, now
 //! and a step ago.
 
-use super::boundary::FaceKind;
+use super::lattice::{FixedFace, Unknown};
 use crate::Grid;
 
 /// The coordinate planes `(a, b)`, `a < b`, of the edge porosity caches.
@@ -49,8 +49,8 @@ struct EdgeCells {
 }
 
 impl Porosity {
-    /// Porosity 1 everywhere.
-    pub fn new(grid: &Grid) -> Self {
+    /// Porosity 1 in the cells; the fixed faces at their boundary value.
+    pub fn new(grid: &Grid, fixed: &[Vec<FixedFace>; 3]) -> Self {
         let n = grid.cells();
         let per_face = || -> [Vec<f64>; 3] {
             std::array::from_fn(|d| {
@@ -62,11 +62,17 @@ impl Porosity {
             })
         };
         let edge_dims = PLANES.map(|pl| edge_dims(grid, pl));
+        let mut face = per_face();
+        for (face_d, fixed_d) in face.iter_mut().zip(fixed) {
+            for x in fixed_d {
+                face_d[x.f] = x.eps;
+            }
+        }
         Self {
             eps: vec![1.0; n],
             eps_old: vec![1.0; n],
-            face: per_face(),
-            face_old: per_face(),
+            face_old: face.clone(),
+            face,
             edge: std::array::from_fn(|pl| {
                 if PLANES[pl].1 >= grid.dims {
                     return Vec::new();
@@ -109,53 +115,38 @@ impl Porosity {
     }
 
     /// Sets the porosity with no time derivative (old = new).
-    pub fn set(&mut self, grid: &Grid, kinds: &[Vec<FaceKind>; 3], eps: &[f64]) {
+    pub fn set(&mut self, grid: &Grid, unknown: &[Vec<Unknown>; 3], eps: &[f64]) {
         self.eps.copy_from_slice(eps);
         self.eps_old.copy_from_slice(eps);
-        self.refresh(grid, kinds);
+        self.refresh(grid, unknown);
         self.face_old.clone_from(&self.face);
     }
 
     /// Moves to `eps_new`: the current values become the old ones.
-    pub fn advance(&mut self, grid: &Grid, kinds: &[Vec<FaceKind>; 3], eps_new: &[f64]) {
+    pub fn advance(&mut self, grid: &Grid, unknown: &[Vec<Unknown>; 3], eps_new: &[f64]) {
         std::mem::swap(&mut self.eps, &mut self.eps_old);
         std::mem::swap(&mut self.face, &mut self.face_old);
         self.eps.copy_from_slice(eps_new);
-        self.refresh(grid, kinds);
+        self.refresh(grid, unknown);
     }
 
-    /// Recomputes the face and edge porosities from `eps`.
-    fn refresh(&mut self, grid: &Grid, kinds: &[Vec<FaceKind>; 3]) {
-        for (d, kinds_d) in kinds.iter().enumerate().take(grid.dims) {
-            self.refresh_faces(grid, kinds_d, d);
+    /// Recomputes the porosity of the unknown faces (the fixed ones keep their boundary
+    /// value) and of the edges from `eps`.
+    fn refresh(&mut self, grid: &Grid, unknown: &[Vec<Unknown>; 3]) {
+        for (d, unknown_d) in unknown.iter().enumerate().take(grid.dims) {
+            let (src, out) = (&self.eps, &mut self.face[d]);
+            for x in unknown_d {
+                // At an outlet (no cell above), the cell below's: zero gradient.
+                out[x.f] = if x.hi == usize::MAX {
+                    src[x.lo]
+                } else {
+                    0.5 * (src[x.lo] + src[x.hi])
+                };
+            }
         }
         for (pl, &(_, b)) in PLANES.iter().enumerate() {
             if b < grid.dims {
                 self.refresh_edges(pl);
-            }
-        }
-    }
-
-    fn refresh_faces(&mut self, g: &Grid, kinds: &[FaceKind], d: usize) {
-        let nf = g.face_dims(d);
-        let (src, out) = (&self.eps, &mut self.face[d]);
-        for k in 0..nf[2] {
-            for j in 0..nf[1] {
-                for i in 0..nf[0] {
-                    let f = g.face(d, i, j, k);
-                    let mut lo = [i, j, k];
-                    out[f] = match kinds[f] {
-                        FaceKind::Fixed { eps, .. } => eps,
-                        FaceKind::Outlet { .. } => {
-                            lo[d] -= 1;
-                            src[g.index(lo[0], lo[1], lo[2])]
-                        }
-                        FaceKind::Interior => {
-                            lo[d] -= 1;
-                            0.5 * (src[g.index(lo[0], lo[1], lo[2])] + src[g.index(i, j, k)])
-                        }
-                    };
-                }
             }
         }
     }
