@@ -1,7 +1,8 @@
 //! Volume-averaged finite-volume gas solver (the seed's §2.2, eqs. 3–5, and §2.4: a
-//! pressure-based PISO solver), usable alone for single-phase or porous-media flow.
-//!
-//! Continuity and momentum with a porosity field `eps_g` supplied by the caller:
+//! pressure-based PISO solver): the gas phase of the CFD–DEM fluidized bed, usable alone
+//! for single-phase or porous-media flow. The caller supplies the porosity `eps_g` and
+//! the interphase exchange per cell each step; the solver returns face velocities and
+//! cell pressures.
 //!
 //! ```text
 //! ∂eps_g/∂t + ∇·(eps_g u) = 0                                               (eq. 3, rho const)
@@ -27,6 +28,37 @@
 //! each recomputing the explicit neighbour sum `H(u)` and solving the pressure equation
 //! with faer's sparse Cholesky (symbolic factorisation once per grid).
 //!
+//! # Main types
+//!
+//! - [`Grid`]: the uniform box of cells (pseudo-2D [`Grid::planar`] or [`Grid::spatial`])
+//!   and its cell and face indexing.
+//! - [`GasSolver`]: the state and the step ([`GasSolver::step`], or
+//!   [`GasSolver::step_adaptive`] to sub-step under the Courant limit), with
+//!   [`GasState`] for checkpoints.
+//! - [`GasSettings`] (gas properties, schemes), [`Boundaries`] ([`Inlet`]s on the bottom,
+//!   a [`Top`] outlet or moving wall; walls elsewhere), [`Exchange`] (the `A`, `b` above),
+//!   [`GasError`] for everything refused.
+//!
+//! # Adding a boundary condition
+//!
+//! Boundaries are data. `boundary::patches` (src/solver/boundary.rs) turns
+//! [`Boundaries`] into a list of patches — a side of the box, the part of it covered,
+//! and a condition (wall, inlet, outlet) — and `Boundary::classify` walks every boundary
+//! point once, by the first patch covering it (walls at rest where none does), filling
+//! `kinds` (per face: interior, outlet with its pressure, or fixed normal velocity and
+//! porosity), `beyond` (per face and direction: the tangential condition of the side
+//! where the face's lattice line ends) and `inlet_faces` (which faces each inlet sets,
+//! for [`GasSolver::set_inlet_velocity`]). The step reads only these arrays and the
+//! stencils built from them once (src/solver/{lattice, convection, diffusion,
+//! stress}.rs), which follow whatever the classification says. A side
+//! inlet, a second outlet on a high side or a wall moving elsewhere is one more patch in
+//! `patches` (and a field in [`Boundaries`]); a new kind of condition is one more
+//! `Condition` variant, with its face kind and tangential condition. An outlet on a
+//! low side or a periodic pair would also need the stencil builders to reach across
+//! the boundary. Add a test in tests/validation.rs that checks the new
+//! condition against something it must satisfy (a flux balance, an analytic profile),
+//! and keep tests/golden.rs unchanged.
+//!
 //! ```
 //! use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, Inlet, Top};
 //! let grid = Grid::planar(15, 45, 0.15, 0.9, 0.004)?;
@@ -41,7 +73,6 @@
 //! # Ok::<(), fv_gas::GasError>(())
 //! ```
 
-pub mod cavity;
 mod grid;
 mod pressure;
 mod solver;
@@ -249,6 +280,81 @@ pub enum GasError {
         value: f64,
         /// What is allowed.
         allowed: &'static str,
+    },
+    /// An input slice of the wrong length.
+    #[error("{field} has {len} entries; expected {expected} (one per {per})")]
+    Length {
+        /// Which input.
+        field: &'static str,
+        /// Its length.
+        len: usize,
+        /// The length expected.
+        expected: usize,
+        /// What one entry stands for (cell, face).
+        per: &'static str,
+    },
+    /// Cell coordinates outside the grid.
+    #[error(
+        "cell (i, j, k) = ({i}, {j}, {k}) is outside the grid of {nx} x {ny} x {nz} cells; expected i < {nx}, j < {ny}, k < {nz}",
+        i = ijk[0], j = ijk[1], k = ijk[2], nx = n[0], ny = n[1], nz = n[2]
+    )]
+    CellOutside {
+        /// The coordinates asked for.
+        ijk: [usize; 3],
+        /// Cells along x, y, z.
+        n: [usize; 3],
+    },
+    /// A point outside the grid.
+    #[error("point x = {x:?} m is outside the grid; expected 0 <= x <= {size:?} m per axis")]
+    PointOutside {
+        /// The point (m).
+        x: [f64; 3],
+        /// The grid's extent along x, y, z (m).
+        size: [f64; 3],
+    },
+    /// Two inlets cover the same face.
+    #[error(
+        "inlets[{second}] overlaps inlets[{first}]: both cover the face centred at {at:?} m; expected inlets on disjoint faces"
+    )]
+    InletOverlap {
+        /// The earlier inlet.
+        first: usize,
+        /// The later inlet.
+        second: usize,
+        /// Centre of a face both cover (m).
+        at: [f64; 3],
+    },
+    /// An inlet between two face centres covers no face.
+    #[error(
+        "inlets[{inlet}] from x = {x_min} to {x_max} m covers no face centre (faces are centred at (i + 1/2) x {spacing} m); expected an inlet covering at least one"
+    )]
+    InletNoFace {
+        /// The inlet.
+        inlet: usize,
+        /// Its left end (m).
+        x_min: f64,
+        /// Its right end (m).
+        x_max: f64,
+        /// The face spacing along x (m).
+        spacing: f64,
+    },
+    /// An inlet blowing into a domain with no outlet.
+    #[error(
+        "inlets[{inlet}].velocity = {velocity} m/s blows into a closed domain (no outlet): no mass can leave; expected 0 m/s, or an outlet"
+    )]
+    ClosedInflow {
+        /// The inlet.
+        inlet: usize,
+        /// Its velocity (m/s).
+        velocity: f64,
+    },
+    /// An inlet index out of range.
+    #[error("inlet index {index} is out of range; expected < {count} (the number of inlets)")]
+    InletIndex {
+        /// The index asked for.
+        index: usize,
+        /// The number of inlets.
+        count: usize,
     },
     /// The solution turned non-finite.
     #[error("gas {what} is not finite at cell {cell} after step {step}")]
