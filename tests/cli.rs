@@ -181,6 +181,29 @@ fn run_writes_every_output_and_report_reads_it() {
         assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 1000);
         assert!(md.contains(&format!("report/{png}.png")));
     }
+    assert!(
+        out.join("report/gas_0.png").exists(),
+        "a porosity and gas velocity picture"
+    );
+    // Several runs compared in one table and plot.
+    let cmp = dir.join("cmp");
+    let r = fluidbed(&[
+        "report",
+        out.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--compare",
+        cmp.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let md = std::fs::read_to_string(cmp.join("compare.md")).unwrap();
+    assert_eq!(md.matches("(gidaspow)").count(), 2, "{md}");
+    for png in ["compare_dp.png", "compare_spectrum.png"] {
+        assert!(
+            std::fs::read(cmp.join(png))
+                .unwrap()
+                .starts_with(b"\x89PNG")
+        );
+    }
     // A checkpoint of another format version is refused by name, not misread.
     let ck = out.join("checkpoint.bin");
     let mut bytes = std::fs::read(&ck).unwrap();

@@ -73,8 +73,150 @@ pub fn line(
     root.present().map_err(|e| err(path, e))
 }
 
-/// Particle centres in the x-y plane of a `width` × `height` bed, coloured by their
-/// height at t = 0 (blue low, red high: the mixing), as discs of their radius.
+/// Marks on a pressure-drop plot: where the statistics window starts, its mean and the
+/// bed weight per area (all in the plot's units).
+pub struct DpMarks {
+    /// Start of the statistics window (s).
+    pub t_startup: f64,
+    /// Mean of the window.
+    pub mean: f64,
+    /// Bed weight over the cross-section, if known.
+    pub weight: Option<f64>,
+}
+
+/// The pressure-drop trace scaled to the statistics window's range (the start-up, often
+/// far outside it, is drawn clipped at the frame and noted in the caption), with the
+/// window's start, its mean and the bed weight marked.
+pub fn pressure_drop(path: &Path, xy: &[(f64, f64)], m: &DpMarks) -> Result<(), CliError> {
+    font();
+    let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let (x0, x1) = bounds(xy.iter().map(|p| p.0));
+    let in_window = xy.iter().filter(|p| p.0 >= m.t_startup).map(|p| p.1);
+    let (mut y0, mut y1) = bounds(in_window.chain(m.weight));
+    if y0 > 0.0 && y0 < 0.3 * y1 {
+        y0 = 0.0;
+    }
+    if y1.is_nan() || y1 <= y0 {
+        y1 = y0 + 1.0;
+    }
+    let clipped = xy.iter().any(|p| p.1 < y0 || p.1 > y1);
+    let caption = if clipped {
+        "Bed pressure drop (start-up clipped at the frame)"
+    } else {
+        "Bed pressure drop"
+    };
+    let mut chart = ChartBuilder::on(&root)
+        .caption(caption, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(75)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| err(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc("dp (kPa)")
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    let clamp = |y: f64| y.clamp(y0, y1);
+    chart
+        .draw_series(LineSeries::new(
+            xy.iter().map(|&(x, y)| (x, clamp(y))),
+            &BLUE,
+        ))
+        .map_err(|e| err(path, e))?
+        .label("dp")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], BLUE));
+    let grey = RGBColor(120, 120, 120);
+    chart
+        .draw_series(LineSeries::new(
+            [(m.t_startup, y0), (m.t_startup, y1)],
+            grey.stroke_width(2),
+        ))
+        .map_err(|e| err(path, e))?
+        .label(format!("statistics from t = {} s", m.t_startup))
+        .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], grey.stroke_width(2)));
+    chart
+        .draw_series(LineSeries::new(
+            [(m.t_startup.max(x0), m.mean), (x1, m.mean)],
+            RED.stroke_width(2),
+        ))
+        .map_err(|e| err(path, e))?
+        .label(format!("mean {:.3}", m.mean))
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], RED.stroke_width(2)));
+    if let Some(w) = m.weight {
+        let green = RGBColor(0, 140, 60);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(x0, w), (x1, w)],
+                8,
+                6,
+                green.stroke_width(2),
+            ))
+            .map_err(|e| err(path, e))?
+            .label(format!("bed weight / area {w:.3}"))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], green.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))
+}
+
+/// A blue-to-red colour for `f` in [0, 1].
+fn colour(f: f64) -> RGBColor {
+    let f = f.clamp(0.0, 1.0);
+    RGBColor((255.0 * f) as u8, 40, (255.0 * (1.0 - f)) as u8)
+}
+
+/// A vertical colour bar for values `lo..hi` labelled `label`, in `area`.
+fn colour_bar(
+    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    path: &Path,
+    label: &str,
+    lo: f64,
+    hi: f64,
+    palette: fn(f64) -> RGBColor,
+) -> Result<(), CliError> {
+    let mut bar = ChartBuilder::on(area)
+        .margin_top(30)
+        .margin_bottom(40)
+        .margin_right(8)
+        .y_label_area_size(55)
+        .caption(label, ("sans-serif", 13))
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(|e| err(path, e))?;
+    bar.configure_mesh()
+        .disable_x_mesh()
+        .disable_x_axis()
+        .y_labels(6)
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    let n = 100;
+    bar.draw_series((0..n).map(|k| {
+        let (a, b) = (
+            lo + (hi - lo) * k as f64 / n as f64,
+            lo + (hi - lo) * (k + 1) as f64 / n as f64,
+        );
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            palette((k as f64 + 0.5) / n as f64).filled(),
+        )
+    }))
+    .map_err(|e| err(path, e))?;
+    Ok(())
+}
+
+/// Particles as discs of their radius in a `width` × `height` bed, coloured by their
+/// height at t = 0 (blue low, red high: the mixing), with axis titles, a colour bar and
+/// the bed's aspect.
 pub fn particles(
     path: &Path,
     title: &str,
@@ -84,30 +226,157 @@ pub fn particles(
 ) -> Result<(), CliError> {
     font();
     let px_h = 900u32;
-    let px_w = ((px_h as f64 * width / height).round() as u32).max(80) + 80;
-    let root = BitMapBackend::new(path, (px_w, px_h + 40)).into_drawing_area();
+    let px_w = ((px_h as f64 * width / height).round() as u32).max(210) + 90;
+    let root = BitMapBackend::new(path, (px_w + 110, px_h + 70)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let mut chart = ChartBuilder::on(&root)
+    let (main, side) = root.split_horizontally(px_w);
+    let mut chart = ChartBuilder::on(&main)
         .caption(title, ("sans-serif", 14))
-        .margin(6)
-        .x_label_area_size(25)
-        .y_label_area_size(45)
+        .margin(8)
+        .x_label_area_size(40)
+        .y_label_area_size(55)
         .build_cartesian_2d(0.0..width, 0.0..height)
         .map_err(|e| err(path, e))?;
     chart
         .configure_mesh()
         .disable_mesh()
-        .label_style(("sans-serif", 11))
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .x_labels(4)
+        .y_labels(10)
+        .label_style(("sans-serif", 12))
         .draw()
         .map_err(|e| err(path, e))?;
     let (h_lo, h_hi) = bounds(xy_r_h0.iter().map(|p| p.3));
     let scale = px_h as f64 / height;
     chart
         .draw_series(xy_r_h0.iter().map(|&(x, y, r, h0)| {
-            let f = ((h0 - h_lo) / (h_hi - h_lo)).clamp(0.0, 1.0);
-            let colour = RGBColor((255.0 * f) as u8, 40, (255.0 * (1.0 - f)) as u8);
-            Circle::new((x, y), ((r * scale).round() as i32).max(1), colour.filled())
+            let f = (h0 - h_lo) / (h_hi - h_lo);
+            Circle::new(
+                (x, y),
+                ((r * scale).round() as i32).max(1),
+                colour(f).filled(),
+            )
         }))
+        .map_err(|e| err(path, e))?;
+    colour_bar(&side, path, "height at t = 0 (m)", h_lo, h_hi, colour)
+}
+
+/// A grey-scale colour for porosity-like `f` in [0, 1] (dark dense, light dilute).
+fn grey(f: f64) -> RGBColor {
+    let v = (40.0 + 215.0 * f.clamp(0.0, 1.0)) as u8;
+    RGBColor(v, v, v)
+}
+
+/// A cell field on an `nx` × `ny` grid over `width` × `height` (cell `i + nx j`), drawn
+/// as filled cells on `lo..hi` with a colour bar labelled `label`, and, when given,
+/// gas velocity arrows `(ux, uy)` per cell scaled so the fastest spans a cell.
+#[allow(clippy::too_many_arguments)]
+pub fn cell_field(
+    path: &Path,
+    title: &str,
+    (nx, ny): (usize, usize),
+    (width, height): (f64, f64),
+    values: &[f64],
+    (lo, hi): (f64, f64),
+    label: &str,
+    arrows: Option<&[(f64, f64)]>,
+) -> Result<(), CliError> {
+    font();
+    let px_h = 900u32;
+    let px_w = ((px_h as f64 * width / height).round() as u32).max(210) + 90;
+    let root = BitMapBackend::new(path, (px_w + 110, px_h + 70)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let (main, side) = root.split_horizontally(px_w);
+    let mut chart = ChartBuilder::on(&main)
+        .caption(title, ("sans-serif", 14))
+        .margin(8)
+        .x_label_area_size(40)
+        .y_label_area_size(55)
+        .build_cartesian_2d(0.0..width, 0.0..height)
+        .map_err(|e| err(path, e))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .x_labels(4)
+        .y_labels(10)
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    let (dx, dy) = (width / nx as f64, height / ny as f64);
+    let span = (hi - lo).max(1e-300);
+    chart
+        .draw_series((0..nx * ny).map(|c| {
+            let (i, j) = ((c % nx) as f64, (c / nx) as f64);
+            let f = (values[c] - lo) / span;
+            Rectangle::new(
+                [(i * dx, j * dy), ((i + 1.0) * dx, (j + 1.0) * dy)],
+                grey(f).filled(),
+            )
+        }))
+        .map_err(|e| err(path, e))?;
+    if let Some(u) = arrows {
+        let top = u
+            .iter()
+            .map(|&(a, b)| a.hypot(b))
+            .fold(0.0, f64::max)
+            .max(1e-300);
+        let cell = dx.min(dy);
+        chart
+            .draw_series((0..nx * ny).map(|c| {
+                let (x, y) = (((c % nx) as f64 + 0.5) * dx, ((c / nx) as f64 + 0.5) * dy);
+                let (ux, uy) = u[c];
+                let s = 0.9 * cell / top;
+                PathElement::new([(x, y), (x + s * ux, y + s * uy)], RED.stroke_width(2))
+            }))
+            .map_err(|e| err(path, e))?;
+    }
+    colour_bar(&side, path, label, lo, hi, grey)
+}
+
+/// Several labelled line series in one plot, each in its own colour, with a legend.
+pub fn lines(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(&str, &[(f64, f64)])],
+) -> Result<(), CliError> {
+    font();
+    let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let (x0, x1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
+    let (y0, y1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(75)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| err(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    for (k, (name, xy)) in series.iter().enumerate() {
+        let c = Palette99::pick(k).to_rgba();
+        chart
+            .draw_series(LineSeries::new(xy.iter().copied(), c))
+            .map_err(|e| err(path, e))?
+            .label(*name)
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], c));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
         .map_err(|e| err(path, e))?;
     root.present().map_err(|e| err(path, e))
 }

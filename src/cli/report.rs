@@ -8,9 +8,15 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
 pub struct ReportArgs {
-    /// A run's output folder (holding pressure_drop.csv; diagnostics.csv, summary.json,
-    /// scene.toml and particles.pvd are used when present).
-    dir: PathBuf,
+    /// Run output folders (each holding pressure_drop.csv; diagnostics.csv,
+    /// summary.json, scene.toml and particles.pvd are used when present). Each gets its
+    /// own report; two or more are also compared in one table and plot (--compare).
+    #[arg(required = true, num_args = 1..)]
+    dirs: Vec<PathBuf>,
+    /// Folder of the comparison of several runs (compare.md, compare_dp.png,
+    /// compare_spectrum.png).
+    #[arg(long, default_value = "report-compare")]
+    compare: PathBuf,
     /// Start of the statistics window (s of bed time); by default the run's own
     /// time.t_startup (from summary.json or scene.toml).
     #[arg(long)]
@@ -32,7 +38,45 @@ fn run_t_startup(dir: &Path) -> Option<f64> {
     })
 }
 
+/// One run's report as the comparison needs it.
+struct RunReport {
+    dir: PathBuf,
+    label: String,
+    stats: Stats,
+    /// Δp every millisecond (s, kPa).
+    trace: Vec<(f64, f64)>,
+    /// The normalised Welch spectrum up to 20 Hz.
+    spectrum: Vec<(f64, f64)>,
+}
+
+/// The arguments of one run's report.
+struct One<'a> {
+    dir: &'a Path,
+    t_startup: Option<f64>,
+    snapshots: usize,
+}
+
 pub fn report(a: ReportArgs) -> Result<(), CliError> {
+    let mut runs = Vec::new();
+    for dir in &a.dirs {
+        let one = One {
+            dir,
+            t_startup: a.t_startup,
+            snapshots: a.snapshots,
+        };
+        runs.push(report_one(&one)?);
+    }
+    if runs.len() > 1 {
+        let md = compare(&a.compare, &runs)?;
+        println!(
+            "{}",
+            serde_json::json!({ "comparison": md.display().to_string() })
+        );
+    }
+    Ok(())
+}
+
+fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
     let path = a.dir.join(bed_sim::layout::PRESSURE_DROP);
     let series = bed_sim::io::read_pressure_drop(&path).map_err(CliError::Sim)?;
     let (t, dp) = (&series.t, &series.dp);
@@ -43,7 +87,7 @@ pub fn report(a: ReportArgs) -> Result<(), CliError> {
         });
     }
     let t_end = t[t.len() - 1];
-    let t_startup = a.t_startup.or_else(|| run_t_startup(&a.dir)).unwrap_or(0.0);
+    let t_startup = a.t_startup.or_else(|| run_t_startup(a.dir)).unwrap_or(0.0);
     if !(t_startup.is_finite() && t_startup >= 0.0 && t_startup < t_end) {
         return Err(CliError::BadOption {
             option: "--t-startup",
@@ -68,7 +112,7 @@ pub fn report(a: ReportArgs) -> Result<(), CliError> {
         freq: freq.clone(),
         jump,
     };
-    let md = draw(&a, t, dp, w, dt, &stats)?;
+    let (md, trace, spec) = draw(a, t, dp, w, dt, &stats)?;
     println!(
         "{}",
         serde_json::json!({
@@ -88,7 +132,87 @@ pub fn report(a: ReportArgs) -> Result<(), CliError> {
             "mean_one_step_jump_pa": jump_mean,
         })
     );
-    Ok(())
+    Ok(RunReport {
+        dir: a.dir.to_path_buf(),
+        label: run_label(a.dir),
+        stats,
+        trace,
+        spectrum: spec,
+    })
+}
+
+/// The folder's last component, with the run's drag model when known.
+fn run_label(dir: &Path) -> String {
+    let name = dir.file_name().map_or_else(
+        || dir.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    match read_scene(dir) {
+        Some(sc) => format!("{name} ({})", sc.coupling.drag),
+        None => name,
+    }
+}
+
+fn read_scene(dir: &Path) -> Option<bed_sim::Scene> {
+    let text = std::fs::read_to_string(dir.join(bed_sim::layout::SCENE)).ok()?;
+    bed_sim::Scene::from_toml(&text).ok()
+}
+
+/// The comparison of several runs: one table, Δp traces and spectra in one plot each.
+fn compare(out: &Path, runs: &[RunReport]) -> Result<PathBuf, CliError> {
+    std::fs::create_dir_all(out).map_err(read_io(out))?;
+    let traces: Vec<(&str, &[(f64, f64)])> = runs
+        .iter()
+        .map(|r| (r.label.as_str(), r.trace.as_slice()))
+        .collect();
+    plot::lines(
+        &out.join("compare_dp.png"),
+        "Bed pressure drop",
+        "t (s)",
+        "dp (kPa)",
+        &traces,
+    )?;
+    let spectra: Vec<(&str, &[(f64, f64)])> = runs
+        .iter()
+        .map(|r| (r.label.as_str(), r.spectrum.as_slice()))
+        .collect();
+    plot::lines(
+        &out.join("compare_spectrum.png"),
+        "Welch spectra of dp over each run's statistics window",
+        "f (Hz)",
+        "power (normalised)",
+        &spectra,
+    )?;
+    let mut s = String::from("# Comparison of runs\n\n");
+    let _ = writeln!(
+        s,
+        "| run | folder | window (s) | mean dp (Pa) | std dp (Pa) | frequency | resolution (Hz) |\n|---|---|---|---|---|---|---|"
+    );
+    for r in runs {
+        let st = &r.stats;
+        let f = st.freq.frequency_hz.map_or_else(
+            || format!("none: {}", st.freq.note),
+            |f| format!("{f:.3} Hz"),
+        );
+        let res = st
+            .freq
+            .resolution_hz
+            .map_or("-".into(), |x| format!("{x:.3}"));
+        let _ = writeln!(
+            s,
+            "| {} | {} | {}–{} | {:.1} | {:.1} | {f} | {res} |",
+            r.label,
+            r.dir.display(),
+            st.t_startup,
+            st.t_end,
+            st.mean,
+            st.std
+        );
+    }
+    s.push_str("\nOne run of a bubbling bed is one sample: a difference between runs counts only beyond the run-to-run scatter of replicas.\n\n![dp](compare_dp.png)\n\n![spectra](compare_spectrum.png)\n");
+    let md = out.join("compare.md");
+    std::fs::write(&md, s).map_err(read_io(&md))?;
+    Ok(md)
 }
 
 struct Stats {
@@ -107,15 +231,57 @@ fn read_io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
     }
 }
 
+/// The gas snapshot of the run at `time`, if its collection lists one.
+fn gas_file(dir: &Path, time: f64) -> Result<Option<PathBuf>, CliError> {
+    let pvd = dir.join(bed_sim::layout::GAS_PVD);
+    if !pvd.exists() {
+        return Ok(None);
+    }
+    let entries = bed_sim::vtk::read_pvd(&pvd).map_err(CliError::Sim)?;
+    Ok(entries
+        .iter()
+        .find(|(t, _)| (t - time).abs() < 1e-9)
+        .map(|(_, f)| dir.join(f)))
+}
+
+/// The porosity field with gas velocity arrows of a gas snapshot (as the seed's Fig. 6).
+fn gas_picture(png: &Path, vti: &Path, time: f64, sc: &bed_sim::Scene) -> Result<(), CliError> {
+    let get = |name| bed_sim::vtk::read_array(vti, name).map_err(CliError::Sim);
+    let (eps, u) = (get("eps_g")?, get("u_g")?);
+    let (nx, ny) = (sc.grid.nx, sc.grid.ny);
+    if eps.len() != nx * ny || u.len() != 3 * nx * ny {
+        return Err(CliError::BadOption {
+            option: "DIR",
+            message: format!(
+                "{}: not a gas snapshot of the run's {nx} x {ny} grid",
+                vti.display()
+            ),
+        });
+    }
+    let arrows: Vec<(f64, f64)> = (0..nx * ny).map(|c| (u[3 * c], u[3 * c + 1])).collect();
+    let top = arrows.iter().map(|&(a, b)| a.hypot(b)).fold(0.0, f64::max);
+    plot::cell_field(
+        png,
+        &format!("eps_g, u_g (max {top:.1} m/s), t = {time:.3} s"),
+        (nx, ny),
+        (sc.bed.width, sc.bed.height),
+        &eps,
+        (sc.coupling.eps_min.min(0.35), 1.0),
+        "porosity eps_g",
+        Some(&arrows),
+    )
+}
+
 /// Draws the plots into `DIR/report/` and writes `DIR/report.md`; returns its path.
+#[allow(clippy::type_complexity)]
 fn draw(
-    a: &ReportArgs,
+    a: &One<'_>,
     t: &[f64],
     dp: &[f64],
     window: &[f64],
     dt: f64,
     st: &Stats,
-) -> Result<PathBuf, CliError> {
+) -> Result<(PathBuf, Vec<(f64, f64)>, Vec<(f64, f64)>), CliError> {
     let dir = a.dir.join("report");
     std::fs::create_dir_all(&dir).map_err(read_io(&dir))?;
     // One point per millisecond is plenty for the eye and keeps the PNG quick.
@@ -126,14 +292,17 @@ fn draw(
         .step_by(stride)
         .map(|(&t, &p)| (t, p / 1000.0))
         .collect();
-    plot::line(
-        &dir.join("pressure_drop.png"),
-        "Bed pressure drop",
-        "t (s)",
-        "dp (kPa)",
-        &series,
-    )?;
+    let summary: Option<bed_sim::io::Summary> = std::fs::read_to_string(a.dir.join("summary.json"))
+        .ok()
+        .and_then(|s| serde_json::from_str(&s).ok());
+    let marks = plot::DpMarks {
+        t_startup: st.t_startup,
+        mean: st.mean / 1000.0,
+        weight: summary.as_ref().map(|s| s.bed_weight_pa / 1000.0),
+    };
+    plot::pressure_drop(&dir.join("pressure_drop.png"), &series, &marks)?;
     let mut figures = vec![("Pressure drop", "report/pressure_drop.png".to_string())];
+    let mut spec = Vec::new();
     if let Some((df, power, _)) = spectrum(window, dt) {
         let top = power.iter().copied().fold(0.0, f64::max).max(1e-300);
         let pts: Vec<(f64, f64)> = power
@@ -142,6 +311,7 @@ fn draw(
             .map(|(k, &p)| (k as f64 * df, p / top))
             .take_while(|p| p.0 <= 20.0)
             .collect();
+        spec.clone_from(&pts);
         plot::line(
             &dir.join("spectrum.png"),
             &format!("Power spectrum of dp from t = {} s", st.t_startup),
@@ -165,9 +335,6 @@ fn draw(
             figures.push(("Bed height", "report/bed_height.png".into()));
         }
     }
-    let summary: Option<bed_sim::io::Summary> = std::fs::read_to_string(a.dir.join("summary.json"))
-        .ok()
-        .and_then(|s| serde_json::from_str(&s).ok());
     let pvd = a.dir.join("particles.pvd");
     if let (Some(sm), true) = (&summary, pvd.exists()) {
         let entries = bed_sim::vtk::read_pvd(&pvd).map_err(CliError::Sim)?;
@@ -188,21 +355,26 @@ fn draw(
             let png = format!("snapshot_{k}.png");
             plot::particles(
                 &dir.join(&png),
-                &format!("t = {time:.3} s"),
+                &format!("Particles at t = {time:.3} s"),
                 sm.scene.bed.width,
                 sm.scene.bed.height,
                 &discs,
             )?;
             figures.push(("Snapshot", format!("report/{png}")));
+            if let Some(gas) = gas_file(a.dir, *time)? {
+                let png = format!("gas_{k}.png");
+                gas_picture(&dir.join(&png), &gas, *time, &sm.scene)?;
+                figures.push(("Gas", format!("report/{png}")));
+            }
         }
     }
     let md = a.dir.join("report.md");
     std::fs::write(&md, markdown(a, st, summary.as_ref(), &figures)).map_err(read_io(&md))?;
-    Ok(md)
+    Ok((md, series, spec))
 }
 
 fn markdown(
-    a: &ReportArgs,
+    a: &One<'_>,
     st: &Stats,
     sm: Option<&bed_sim::io::Summary>,
     figures: &[(&str, String)],

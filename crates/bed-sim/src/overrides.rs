@@ -27,7 +27,7 @@ pub struct Overrides {
 
 impl Scene {
     /// The scene with `o` applied, validated as a whole at the end (so `t_end` and
-    /// `t_startup` may move together). An error names the key and what is allowed.
+    /// `t_startup` may move together, given by name or by key). An error names the key and what is allowed.
     pub fn with_overrides(&self, o: &Overrides) -> Result<Scene, SceneError> {
         let mut doc = self.clone();
         if let Some(d) = &o.drag {
@@ -55,7 +55,9 @@ impl Scene {
         }
         if let Some(t) = o.t_end {
             doc.time.t_end = t;
-            if o.t_startup.is_none() && t > 0.0 && doc.time.t_startup >= t {
+            let startup_given =
+                o.t_startup.is_some() || o.set.iter().any(|(k, _)| k == "time.t_startup");
+            if !startup_given && t > 0.0 && doc.time.t_startup >= t {
                 return Err(SceneError::Range {
                     key: "time.t_end",
                     value: t.to_string(),
@@ -70,11 +72,8 @@ impl Scene {
             doc.time.t_startup = t;
         }
         set_contact(&mut doc.contact, o)?;
-        doc.validate()?;
-        for (k, v) in &o.set {
-            doc.set(k, v)?;
-        }
-        Ok(doc)
+        // Validated once, with the named overrides and the keys together.
+        doc.with_keys(&o.set)
     }
 }
 

@@ -335,19 +335,31 @@ impl Scene {
     /// number, a string with or without quotes, `true`/`false`), then validates the
     /// scene. An unknown key is refused with the list of valid keys.
     pub fn set(&mut self, key: &str, value: &str) -> Result<(), SceneError> {
-        let mut doc = toml::Value::try_from(&*self).expect("a scene serialises");
-        let slot = crate::keys::lookup(&mut doc, key).ok_or_else(|| SceneError::UnknownKey {
-            key: key.to_string(),
-            valid: crate::keys::leaf_keys(&toml::Value::try_from(&*self).expect("serialises")),
-        })?;
-        *slot = crate::keys::parse_like(slot, value).map_err(|why| SceneError::Range {
-            key: "--set",
-            value: format!("{key}={value}"),
-            allowed: why,
-        })?;
-        let text = toml::to_string(&doc).expect("a TOML table serialises");
-        *self = Scene::from_toml(&text)?;
+        *self = self.with_keys(&[(key.to_string(), value.to_string())])?;
         Ok(())
+    }
+
+    /// The scene with every `(dotted key, value)` of `keys` set (as [`Scene::set`]),
+    /// validated once at the end, so that keys that depend on each other (`t_end` and
+    /// `t_startup`) may change together.
+    pub fn with_keys(&self, keys: &[(String, String)]) -> Result<Scene, SceneError> {
+        let mut doc = toml::Value::try_from(self).expect("a scene serialises");
+        for (key, value) in keys {
+            let valid =
+                || crate::keys::leaf_keys(&toml::Value::try_from(self).expect("serialises"));
+            let slot =
+                crate::keys::lookup(&mut doc, key).ok_or_else(|| SceneError::UnknownKey {
+                    key: key.clone(),
+                    valid: valid(),
+                })?;
+            *slot = crate::keys::parse_like(slot, value).map_err(|why| SceneError::Range {
+                key: "--set",
+                value: format!("{key}={value}"),
+                allowed: why,
+            })?;
+        }
+        let text = toml::to_string(&doc).expect("a TOML table serialises");
+        Scene::from_toml(&text)
     }
 
     /// The scene as TOML.
