@@ -2,7 +2,7 @@
 //! short Markdown summary.
 
 use super::{CliError, plot};
-use bed_sim::analysis::{frequency_estimate, mean_std, spectrum};
+use bed_sim::analysis::spectrum;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -80,37 +80,22 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
     let path = a.dir.join(bed_sim::layout::PRESSURE_DROP);
     let series = bed_sim::io::read_pressure_drop(&path).map_err(CliError::Sim)?;
     let (t, dp) = (&series.t, &series.dp);
-    if t.len() < 2 {
-        return Err(CliError::BadOption {
-            option: "DIR",
-            message: format!("{}: fewer than two rows", path.display()),
-        });
-    }
-    let t_end = t[t.len() - 1];
     let t_startup = a.t_startup.or_else(|| run_t_startup(a.dir)).unwrap_or(0.0);
-    if !(t_startup.is_finite() && t_startup >= 0.0 && t_startup < t_end) {
-        return Err(CliError::BadOption {
-            option: "--t-startup",
-            message: format!(
-                "{t_startup} s: the statistics window must start in [0, {t_end}) s, within the run"
-            ),
-        });
-    }
+    let ws = bed_sim::analysis::window_stats(&series, t_startup).map_err(|message| {
+        CliError::BadOption {
+            option: if t.len() < 2 { "DIR" } else { "--t-startup" },
+            message: format!("{}: {message}", path.display()),
+        }
+    })?;
     let dt = t[1] - t[0];
-    let start = t.partition_point(|&x| x < t_startup);
-    let w = &dp[start..];
-    let (mean, std) = mean_std(w);
-    let jumps: Vec<f64> = w.windows(2).map(|p| (p[1] - p[0]).abs()).collect();
-    let jump = jumps.iter().copied().fold(0.0, f64::max);
-    let (jump_mean, _) = mean_std(&jumps);
-    let freq = frequency_estimate(w, dt);
+    let w = &dp[ws.first_row..];
     let stats = Stats {
-        t_end,
+        t_end: ws.t_end,
         t_startup,
-        mean,
-        std,
-        freq: freq.clone(),
-        jump,
+        mean: ws.mean,
+        std: ws.std,
+        freq: ws.frequency.clone(),
+        jump: ws.largest_jump,
     };
     let (md, trace, spec) = draw(a, t, dp, w, dt, &stats)?;
     println!(
@@ -118,18 +103,18 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
         serde_json::json!({
             "report": md.display().to_string(),
             "rows": t.len(),
-            "t_end": t_end,
+            "t_end": ws.t_end,
             "t_startup": t_startup,
-            "dp_mean_pa": mean,
-            "dp_std_pa": std,
-            "dp_min_pa": w.iter().copied().fold(f64::INFINITY, f64::min),
-            "dp_max_pa": w.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            "frequency_hz": freq.frequency_hz,
-            "frequency_resolution_hz": freq.resolution_hz,
-            "frequency_periods": freq.periods,
-            "frequency_note": freq.note,
-            "largest_one_step_jump_pa": jump,
-            "mean_one_step_jump_pa": jump_mean,
+            "dp_mean_pa": ws.mean,
+            "dp_std_pa": ws.std,
+            "dp_min_pa": ws.min,
+            "dp_max_pa": ws.max,
+            "frequency_hz": ws.frequency.frequency_hz,
+            "frequency_resolution_hz": ws.frequency.resolution_hz,
+            "frequency_periods": ws.frequency.periods,
+            "frequency_note": ws.frequency.note,
+            "largest_one_step_jump_pa": ws.largest_jump,
+            "mean_one_step_jump_pa": ws.mean_jump,
         })
     );
     Ok(RunReport {

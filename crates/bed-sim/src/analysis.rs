@@ -180,6 +180,63 @@ pub fn dominant_frequency(x: &[f64], dt: f64) -> Option<f64> {
     frequency_estimate(x, dt).frequency_hz
 }
 
+/// The statistics of a run's Δp over its window `[t_startup, t_end]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindowStats {
+    /// Start of the window (s).
+    pub t_startup: f64,
+    /// End of the run (s).
+    pub t_end: f64,
+    /// Mean Δp (Pa).
+    pub mean: f64,
+    /// Standard deviation (Pa).
+    pub std: f64,
+    /// Smallest and largest Δp (Pa).
+    pub min: f64,
+    /// Largest Δp (Pa).
+    pub max: f64,
+    /// Largest change between two consecutive fluid steps (Pa).
+    pub largest_jump: f64,
+    /// Mean change between two consecutive fluid steps (Pa).
+    pub mean_jump: f64,
+    /// The dominant frequency, or why there is none.
+    pub frequency: FrequencyEstimate,
+    /// Index of the window's first row in the series.
+    pub first_row: usize,
+}
+
+/// The statistics of `series` from `t_startup` on; refuses a series of fewer than two
+/// rows, and a start that is not finite or not within the run (naming both).
+pub fn window_stats(series: &crate::io::Series, t_startup: f64) -> Result<WindowStats, String> {
+    let (t, dp) = (&series.t, &series.dp);
+    if t.len() < 2 {
+        return Err(format!("{} rows: at least two are needed", t.len()));
+    }
+    let t_end = t[t.len() - 1];
+    if !(t_startup.is_finite() && t_startup >= 0.0 && t_startup < t_end) {
+        return Err(format!(
+            "{t_startup} s: the statistics window must start in [0, {t_end}) s, within the run"
+        ));
+    }
+    let dt = t[1] - t[0];
+    let first_row = t.partition_point(|&x| x < t_startup);
+    let w = &dp[first_row..];
+    let (mean, std) = mean_std(w);
+    let jumps: Vec<f64> = w.windows(2).map(|p| (p[1] - p[0]).abs()).collect();
+    Ok(WindowStats {
+        t_startup,
+        t_end,
+        mean,
+        std,
+        min: w.iter().copied().fold(f64::INFINITY, f64::min),
+        max: w.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        largest_jump: jumps.iter().copied().fold(0.0, f64::max),
+        mean_jump: mean_std(&jumps).0,
+        frequency: frequency_estimate(w, dt),
+        first_row,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
