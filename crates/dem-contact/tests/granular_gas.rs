@@ -7,17 +7,8 @@ use dem_contact::{
 };
 use proptest::prelude::*;
 
-/// A deterministic pseudo-random generator (SplitMix64), so tests need no extra crate.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+mod support;
+use support::state::{Rng, state_hash};
 
 /// n^3 spheres of 4 mm on a jittered lattice at solid fraction ~0.3 in a closed box,
 /// random velocities of about `speed`.
@@ -113,24 +104,6 @@ proptest! {
             prev = now;
         }
     }
-}
-
-fn state_hash(w: &World) -> u64 {
-    // FNV-1a over the bits of every position, velocity, contact force and torque, in id
-    // order.
-    let p = w.particles();
-    let mut order: Vec<usize> = (0..p.len()).collect();
-    order.sort_by_key(|&i| p.id[i]);
-    let mut h = 0xcbf2_9ce4_8422_2325u64;
-    for i in order {
-        let state = [p.pos[i], p.vel[i], p.omega[i], p.f_contact[i], p.torque[i]];
-        for x in state.iter().flatten() {
-            for b in x.to_bits().to_le_bytes() {
-                h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-            }
-        }
-    }
-    h
 }
 
 fn dense_bed(dim: Dimension) -> World {
