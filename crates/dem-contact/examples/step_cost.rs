@@ -1,0 +1,67 @@
+//! A short run for instruction counts of the step kernels: the seed's lattice falls
+//! until its bottom rows have landed, then `measured` advances it a few hundred steps.
+//!
+//! ```text
+//! cargo build --release -p dem-contact --example step_cost
+//! valgrind --tool=callgrind --toggle-collect='*step_cost::measured*' \
+//!     target/release/examples/step_cost [-- --3d] [--hertz] [--euler] [--landing 12000] [--steps 500]
+//! ```
+//! prints the state hash at the end (as the golden tests compute it), so that two builds
+//! can be checked to compute the same bits.
+
+// The example uses only the hash.
+#[allow(dead_code)]
+#[path = "../tests/support/state.rs"]
+mod state;
+
+use dem_contact::bed::Lattice;
+use dem_contact::{
+    ContactLaw, Dimension, HertzMindlin, Integrator, Par, Wall, World, WorldSettings,
+};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let flag = |name: &str| args.iter().any(|a| a == name);
+    let count = |name: &str, default: u64| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(default)
+    };
+    let dim = if flag("--3d") {
+        Dimension::Spatial
+    } else {
+        Dimension::Planar
+    };
+    let law = if flag("--hertz") {
+        ContactLaw::HertzMindlin(HertzMindlin {
+            youngs_modulus: 1e8,
+            poisson_ratio: 0.3,
+            restitution: 0.9,
+            friction: 0.3,
+        })
+    } else {
+        ContactLaw::seed()
+    };
+    let integrator = if flag("--euler") {
+        Integrator::Euler
+    } else {
+        Integrator::VelocityVerlet
+    };
+    let p = Lattice::seed_bed().build().expect("lattice");
+    let walls = Wall::boxed([0.0; 3], [0.15, 0.9, 0.004]);
+    let settings = WorldSettings::new(law, dim).with_integrator(integrator);
+    let mut world = World::try_new(p, walls, settings).expect("world");
+    world
+        .advance(count("--landing", 12_000), Par::Seq)
+        .expect("finite state");
+    measured(&mut world, count("--steps", 500));
+    println!("{:#018x}", state::state_hash(&world));
+}
+
+/// The counted part.
+#[inline(never)]
+fn measured(world: &mut World, steps: u64) {
+    world.advance(steps, Par::Seq).expect("finite state");
+}
