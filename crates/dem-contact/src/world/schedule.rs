@@ -1,0 +1,545 @@
+//! The sections of a call (kick, forces) and how they run: on the calling thread alone,
+//! or as one parallel region whose blocks the threads of the pool claim and run in
+//! section order.
+
+use super::World;
+use crate::kernel::{self, Block, Frame, Kick, Kin, Own, Private, Records, Shared, Window};
+use crate::{Par, Particles};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+
+/// One section of parallel work (see [`Region`]).
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Phase {
+    /// The opening kick and drift of velocity Verlet.
+    Kick(Kick),
+    /// Pair and wall forces, accelerations, the kick `h_close`, then the `next` drift;
+    /// `store`: keep the contact forces and torques in the particles.
+    Forces {
+        h_close: f64,
+        next: Option<Kick>,
+        store: bool,
+    },
+}
+
+impl Phase {
+    /// Whether the section drifts the particles (and writes the next records).
+    pub(super) fn drifts(&self) -> bool {
+        match self {
+            Phase::Kick(_) => true,
+            Phase::Forces { next, .. } => next.is_some(),
+        }
+    }
+
+    fn run<const D3: bool>(self, fr: &Frame, b: &mut Block, kin: &mut impl Kin) -> (f64, usize) {
+        match self {
+            Phase::Kick(k) => kernel::kick::<D3>(fr, b, kin, k),
+            Phase::Forces {
+                h_close,
+                next,
+                store,
+            } => {
+                kernel::forces::<D3>(fr, b, kin);
+                kernel::finish::<D3>(fr, b, kin, h_close, next, store)
+            }
+        }
+    }
+
+    /// Whether this section, if it drifts, ends a region: its drift met a non-finite
+    /// state or needs a neighbour rebuild.
+    fn stops(&self, (d2, bad): (f64, usize), half_skin2: f64) -> bool {
+        self.drifts() && (bad != usize::MAX || d2 > half_skin2)
+    }
+}
+
+/// The sections of a call.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Plan {
+    /// `n` steps. Velocity Verlet opens with a kick and drift, then has one forces
+    /// section per step, each ending with the next step's kick and drift but the last;
+    /// Euler has one forces section per step, each ending with its own kick and drift.
+    Advance {
+        verlet: bool,
+        n: u64,
+        h_close: f64,
+        open: Kick,
+    },
+    /// Forces and accelerations at the current state.
+    Forces,
+}
+
+impl Plan {
+    pub(super) fn sections(&self) -> u64 {
+        match *self {
+            Plan::Advance { verlet, n, .. } => n + u64::from(verlet),
+            Plan::Forces => 1,
+        }
+    }
+
+    /// Steps completed by the first `g` sections.
+    pub(super) fn steps_in(&self, g: u64) -> u64 {
+        match *self {
+            Plan::Advance { verlet: true, .. } => g.saturating_sub(1),
+            Plan::Advance { .. } => g,
+            Plan::Forces => 0,
+        }
+    }
+
+    pub(super) fn phase(&self, g: u64) -> Phase {
+        match *self {
+            Plan::Advance {
+                verlet: true, open, ..
+            } if g == 0 => Phase::Kick(open),
+            Plan::Advance {
+                verlet,
+                n,
+                h_close,
+                open,
+            } => {
+                let last = if verlet { g == n } else { g + 1 == n };
+                Phase::Forces {
+                    h_close,
+                    next: (!verlet || !last).then_some(open),
+                    store: last,
+                }
+            }
+            Plan::Forces => Phase::Forces {
+                h_close: 0.0,
+                next: None,
+                store: true,
+            },
+        }
+    }
+}
+
+/// A drift result of one block: largest squared displacement (as bits) and first
+/// non-finite particle.
+#[derive(Debug)]
+struct Slot {
+    max_d2: AtomicU64,
+    bad: AtomicUsize,
+}
+
+/// One parallel region: consecutive sections of a [`Plan`], each split into the blocks
+/// of the partition. The caller and a helper task per other thread of the pool run
+/// [`Region::work`]: each claims the next (section, block) from one counter, waits until
+/// the previous section is complete, and runs it. Whoever is there does the work, so a thread that comes late (asleep,
+/// descheduled or busy elsewhere) delays nothing and nothing waits for a thread that
+/// has not claimed work: no deadlock, whatever else runs on the pool. A section reads
+/// one buffer of packed records and writes the other, which is why one section must be
+/// complete before the next starts, and no more.
+struct Region<'f, 'b> {
+    frame: Frame<'f>,
+    /// The records of even and odd sections.
+    kins: [Shared<'f>; 2],
+    blocks: Vec<Mutex<(Block<'b>, &'b mut Window)>>,
+    plan: Plan,
+    g0: u64,
+    sections: usize,
+    half_skin2: f64,
+    claim: AtomicUsize,
+    done: AtomicUsize,
+    /// The first section not run (`usize::MAX` while none is known).
+    stop_at: AtomicUsize,
+    /// Set when a block panicked, so that nobody waits for it.
+    abort: AtomicBool,
+    /// Per section parity, per block.
+    slots: [Vec<Slot>; 2],
+}
+
+/// Buffer `p` of two, and the other, mutable.
+fn pair_of<T>(w: &mut [Vec<T>; 2], p: usize) -> (&[T], &mut [T]) {
+    let [a, b] = w;
+    if p == 0 { (a, b) } else { (b, a) }
+}
+
+/// Marks the region aborted if dropped while a block's work panics.
+struct AbortOnUnwind<'a>(&'a AtomicBool);
+
+impl Drop for AbortOnUnwind<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.store(true, Ordering::Release);
+        }
+    }
+}
+
+impl<'f, 'b> Region<'f, 'b> {
+    fn new(
+        frame: Frame<'f>,
+        kins: [Shared<'f>; 2],
+        blocks: Vec<Mutex<(Block<'b>, &'b mut Window)>>,
+        plan: Plan,
+        g0: u64,
+        half_skin2: f64,
+    ) -> Self {
+        let slots = || {
+            (0..blocks.len())
+                .map(|_| Slot {
+                    max_d2: AtomicU64::new(0),
+                    bad: AtomicUsize::new(usize::MAX),
+                })
+                .collect()
+        };
+        Self {
+            frame,
+            kins,
+            plan,
+            g0,
+            sections: (plan.sections() - g0) as usize,
+            half_skin2,
+            claim: AtomicUsize::new(0),
+            done: AtomicUsize::new(0),
+            stop_at: AtomicUsize::new(usize::MAX),
+            abort: AtomicBool::new(false),
+            slots: [slots(), slots()],
+            blocks,
+        }
+    }
+
+    fn work<const D3: bool>(&self) {
+        let nb = self.blocks.len();
+        loop {
+            let c = self.claim.fetch_add(1, Ordering::Relaxed);
+            let (s, t) = (c / nb, c % nb);
+            if s >= self.sections {
+                return;
+            }
+            if s > 0 {
+                if !self.wait_done(s * nb) {
+                    return;
+                }
+                if self.stops_after(s - 1) {
+                    self.stop_at.store(s, Ordering::Relaxed);
+                    return;
+                }
+            }
+            let phase = self.plan.phase(self.g0 + s as u64);
+            let (max_d2, bad) = {
+                let _guard = AbortOnUnwind(&self.abort);
+                let mut guard = self.blocks[t]
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner);
+                let (block, win) = &mut *guard;
+                let shared = self.kins[s % 2];
+                let own = block.base..block.base + block.pos.len();
+                let p = s % 2;
+                win.fill(p, &shared, own, s == 0);
+                let (cur2, next2) = pair_of(&mut win.w2, p);
+                let (cur3, next3) = pair_of(&mut win.w3, p);
+                let mut kin = Private {
+                    lo: win.lo,
+                    export: win.export,
+                    cur2,
+                    cur3,
+                    next2,
+                    next3,
+                    shared,
+                };
+                phase.run::<D3>(&self.frame, block, &mut kin)
+            };
+            let slot = &self.slots[s % 2][t];
+            slot.max_d2.store(max_d2.to_bits(), Ordering::Relaxed);
+            slot.bad.store(bad, Ordering::Relaxed);
+            self.done.fetch_add(1, Ordering::Release);
+        }
+    }
+
+    /// Waits until `target` blocks are done; false if the region was aborted.
+    fn wait_done(&self, target: usize) -> bool {
+        let mut spins = 0u32;
+        while self.done.load(Ordering::Acquire) < target {
+            if self.abort.load(Ordering::Acquire) {
+                return false;
+            }
+            // Spin briefly (a section lasts tens of microseconds), then let others run.
+            if spins < 256 {
+                std::hint::spin_loop();
+                spins += 1;
+            } else {
+                std::thread::yield_now();
+            }
+        }
+        true
+    }
+
+    /// The drift result of complete section `s`, over its blocks.
+    fn result(&self, s: usize) -> (f64, usize) {
+        self.slots[s % 2]
+            .iter()
+            .fold((0.0f64, usize::MAX), |(d2, bad), x| {
+                let d = f64::from_bits(x.max_d2.load(Ordering::Relaxed));
+                (d2.max(d), bad.min(x.bad.load(Ordering::Relaxed)))
+            })
+    }
+
+    /// Whether the region ends after complete section `s`: its drift met a non-finite
+    /// state or needs a neighbour rebuild.
+    fn stops_after(&self, s: usize) -> bool {
+        let phase = self.plan.phase(self.g0 + s as u64);
+        phase.stops(self.result(s), self.half_skin2)
+    }
+
+    /// Sections run and the last one's drift result, once every thread has returned.
+    fn outcome(&self) -> (u64, (f64, usize)) {
+        let ran = self.stop_at.load(Ordering::Relaxed).min(self.sections);
+        (ran as u64, self.result(ran - 1))
+    }
+}
+
+/// The two buffers of packed records, current and next at a region's start.
+struct Buffers<'a> {
+    k2: &'a mut Records<6>,
+    k2n: &'a mut Records<6>,
+    k3: &'a mut Records<10>,
+    k3n: &'a mut Records<10>,
+}
+
+impl<'a> Buffers<'a> {
+    /// Exclusive access for a section of parity `p` (0: reads the current buffer).
+    fn own(&mut self, p: u64) -> Own<'_> {
+        let (a2, b2) = (self.k2.as_mut_slice(), self.k2n.as_mut_slice());
+        let (a3, b3) = (self.k3.as_mut_slice(), self.k3n.as_mut_slice());
+        if p % 2 == 0 {
+            Own {
+                cur2: a2,
+                cur3: a3,
+                next2: b2,
+                next3: b3,
+            }
+        } else {
+            Own {
+                cur2: b2,
+                cur3: b3,
+                next2: a2,
+                next3: a3,
+            }
+        }
+    }
+
+    /// Shared access for even and odd sections.
+    fn shared(self) -> [Shared<'a>; 2] {
+        let (a2, b2) = (self.k2.as_slice(), self.k2n.as_slice());
+        let (a3, b3) = (self.k3.as_slice(), self.k3n.as_slice());
+        [
+            Shared {
+                cur2: a2,
+                cur3: a3,
+                next2: b2,
+                next3: b3,
+            },
+            Shared {
+                cur2: b2,
+                cur3: b3,
+                next2: a2,
+                next3: a3,
+            },
+        ]
+    }
+}
+
+/// The sections `g0..` of a plan, and the rebuild threshold that may end them early.
+#[derive(Clone, Copy)]
+struct Span {
+    plan: Plan,
+    g0: u64,
+    half_skin2: f64,
+}
+
+/// Where the whole block is cut into the partition's blocks.
+struct Cuts<'a> {
+    bounds: &'a [usize],
+    pair_bounds: &'a [usize],
+    in_bounds: &'a [usize],
+    stride: usize,
+}
+
+/// A region on the calling thread alone: one block, plain loads and stores.
+#[inline(always)]
+fn run_alone<const D3: bool>(
+    fr: &Frame,
+    mut whole: Block,
+    mut bufs: Buffers,
+    span: Span,
+) -> (u64, (f64, usize)) {
+    let sections = span.plan.sections() - span.g0;
+    let (mut ran, mut last) = (0, (0.0, usize::MAX));
+    while ran < sections {
+        let phase = span.plan.phase(span.g0 + ran);
+        last = phase.run::<D3>(fr, &mut whole, &mut bufs.own(ran));
+        ran += 1;
+        if phase.stops(last, span.half_skin2) {
+            break;
+        }
+    }
+    (ran, last)
+}
+
+/// A region on the threads of the current rayon pool (see [`Region`]).
+fn run_shared<const D3: bool>(
+    fr: Frame,
+    whole: Block,
+    windows: &mut [Window],
+    cuts: Cuts,
+    kins: [Shared; 2],
+    span: Span,
+) -> (u64, (f64, usize)) {
+    let threads = cuts.bounds.len() - 1;
+    let mut blocks = Vec::with_capacity(threads);
+    let mut rest = whole;
+    let mut windows = windows.iter_mut();
+    for t in 0..threads {
+        let (head, tail) = rest.split(
+            cuts.bounds[t + 1] - cuts.bounds[t],
+            cuts.pair_bounds[t + 1] - cuts.pair_bounds[t],
+            cuts.in_bounds[t + 1] - cuts.in_bounds[t],
+            cuts.stride,
+        );
+        blocks.push(Mutex::new((
+            head,
+            windows.next().expect("a window per block"),
+        )));
+        rest = tail;
+    }
+    let region = Region::new(fr, kins, blocks, span.plan, span.g0, span.half_skin2);
+    // Helpers for the other threads, the caller working at once: a helper that starts
+    // after the region is over returns at once, and one never taken is run (and
+    // returns) by the caller at the scope's end, so nobody waits for a sleeping worker
+    // to wake (a broadcast would, once per call).
+    rayon::in_place_scope(|scope| {
+        for _ in 1..threads {
+            scope.spawn(|_| region.work::<D3>());
+        }
+        region.work::<D3>();
+    });
+    region.outcome()
+}
+
+impl World {
+    /// Runs the sections `g0..` of `plan` as one parallel region over the current
+    /// rayon pool (the calling thread alone for [`Par::Seq`]), until the plan ends or a
+    /// drift needs a neighbour rebuild or met a non-finite state. Returns how many
+    /// sections ran and the last one's drift result (see [`kernel::finish`]).
+    pub(super) fn region<const D3: bool>(
+        &mut self,
+        par: Par,
+        plan: Plan,
+        g0: u64,
+    ) -> (u64, (f64, usize)) {
+        let threads = match par {
+            Par::Seq => 1,
+            Par::Rayon => rayon::current_num_threads().max(1),
+        };
+        self.partition(threads);
+        self.size_buffers::<D3>();
+        let stride = self.walls.len().max(1);
+        let Particles {
+            pos,
+            vel,
+            omega,
+            radius,
+            f_ext,
+            f_contact,
+            torque,
+            ..
+        } = &mut self.p;
+        let fr = Frame {
+            pairs: &self.nl.pairs,
+            coef: &self.nl.coef,
+            model: self.model,
+            dt: self.dt,
+            gravity: self.settings.gravity,
+            walls: &self.walls,
+            wall_coef: &self.wall_coef,
+            wall_mask: &self.wall_mask,
+            inv_mass: &self.inv_mass,
+            inv_inertia: &self.inv_inertia,
+            f_ext,
+            radius,
+            at_build: &self.nl.pos_at_build,
+        };
+        let part = &mut self.part;
+        let whole = Block {
+            base: 0,
+            pair_base: 0,
+            incoming: &part.incoming,
+            cross_hist: &mut part.cross_hist,
+            hist: &mut self.nl.hist,
+            pos,
+            vel,
+            omega,
+            f_contact,
+            torque,
+            accel: &mut self.accel,
+            alpha: &mut self.alpha,
+            sum_f: &mut self.sum_f,
+            sum_t: if D3 { &mut self.sum_t } else { &mut [] },
+            wall_hist: &mut self.wall_hist,
+        };
+        let bufs = Buffers {
+            k2: &mut self.kin2,
+            k2n: &mut self.kin2_next,
+            k3: &mut self.kin3,
+            k3n: &mut self.kin3_next,
+        };
+        let span = Span {
+            plan,
+            g0,
+            half_skin2: 0.25 * self.nl.skin.powi(2),
+        };
+        let (ran, last) = if threads == 1 {
+            run_alone::<D3>(&fr, whole, bufs, span)
+        } else {
+            let cuts = Cuts {
+                bounds: &part.bounds,
+                pair_bounds: &part.pair_bounds,
+                in_bounds: &part.in_bounds,
+                stride,
+            };
+            run_shared::<D3>(fr, whole, &mut part.windows, cuts, bufs.shared(), span)
+        };
+        self.close_region(plan, g0, ran, threads);
+        (ran, last)
+    }
+
+    /// Buffers a region writes, at the particle count.
+    fn size_buffers<const D3: bool>(&mut self) {
+        let n = self.p.len();
+        self.accel.resize(n, [0.0; 3]);
+        self.alpha.resize(n, [0.0; 3]);
+        // The pair sums start clean: `finish` zeroes what it reads.
+        if self.sum_f.len() != n {
+            self.sum_f.clear();
+            self.sum_f.resize(n, [0.0; 3]);
+        }
+        if D3 && self.sum_t.len() != n {
+            self.sum_t.clear();
+            self.sum_t.resize(n, [0.0; 3]);
+        }
+        if D3 {
+            self.kin3_next.resize(n);
+        } else {
+            self.kin2_next.resize(n);
+        }
+    }
+
+    /// After `ran` sections from `g0`: the current records in `kin2`/`kin3`, complete.
+    fn close_region(&mut self, plan: Plan, g0: u64, ran: u64, threads: usize) {
+        let drifts = (g0..g0 + ran).filter(|&g| plan.phase(g).drifts()).count();
+        if drifts % 2 == 1 {
+            std::mem::swap(&mut self.kin2, &mut self.kin2_next);
+            std::mem::swap(&mut self.kin3, &mut self.kin3_next);
+        }
+        if threads > 1 && drifts > 0 {
+            // The shared buffer got only the records other blocks read.
+            let part = &mut self.part;
+            for (t, w) in part.windows.iter_mut().enumerate() {
+                let own = part.bounds[t]..part.bounds[t + 1];
+                w.publish(drifts % 2, own, &mut self.kin2, &mut self.kin3);
+            }
+        }
+        if (g0..g0 + ran).any(|g| matches!(plan.phase(g), Phase::Forces { .. })) {
+            self.accel_stale = false;
+        }
+    }
+}
