@@ -67,70 +67,42 @@ const MAX_WALLS: usize = 64;
 
 impl World {
     /// Checks the settings and particles (none may start more than 10 % of its radius
-    /// inside a wall), builds the
-    /// neighbour list and computes the initial forces. The time step starts at
-    /// [`World::suggested_dt`]`(20)`.
+    /// inside a wall), builds the neighbour list and computes the initial forces. The
+    /// time step starts at [`World::suggested_dt`]`(20)`.
     pub fn try_new(
         p: Particles,
         walls: Vec<Wall>,
         settings: WorldSettings,
     ) -> Result<Self, DemError> {
         let model = settings.law.prepare()?;
-        let sf = settings.skin_fraction;
-        if !(sf.is_finite() && sf > 0.0 && sf <= 2.0) {
-            return Err(DemError::Parameter {
-                field: "skin_fraction",
-                value: sf,
-                allowed: "(0, 2] particle diameters",
-            });
-        }
-        for (k, g) in settings.gravity.iter().enumerate() {
-            if !g.is_finite() {
-                return Err(DemError::Parameter {
-                    field: ["gravity.x", "gravity.y", "gravity.z"][k],
-                    value: *g,
-                    allowed: "finite",
-                });
-            }
-        }
-        let planar = settings.dimension == Dimension::Planar;
-        let walls: Vec<Wall> = walls
-            .into_iter()
-            .filter(|w| !planar || w.is_in_plane())
-            .collect();
-        if walls.len() > MAX_WALLS {
-            return Err(DemError::Parameter {
-                field: "walls",
-                value: walls.len() as f64,
-                allowed: "at most 64 active walls",
-            });
-        }
-        // A packed bed rests on its walls with small contact overlaps (~0.03 % of R under
-        // the seed's bed weight); more than 10 % of R is a particle placed inside.
-        for i in 0..p.len() {
-            for (wi, w) in walls.iter().enumerate() {
-                let overlap = p.radius[i] - w.distance(p.pos[i]);
-                if overlap > 0.1 * p.radius[i] {
-                    return Err(DemError::InsideWall {
-                        index: i,
-                        pos: p.pos[i],
-                        radius: p.radius[i],
-                        wall: wi,
-                        overlap,
-                    });
-                }
-            }
-        }
+        check_settings(&settings)?;
+        let walls = active_walls(walls, settings.dimension)?;
+        check_outside_walls(&p, &walls)?;
+        let mut world = Self::assemble(p, walls, model, settings);
+        world.dt = world.suggested_dt(20.0);
+        world.fill_kin();
+        world.rebuild();
+        world.compute_forces(Par::Seq);
+        Ok(world)
+    }
+
+    /// The world with empty derived buffers, before its first neighbour build.
+    fn assemble(
+        p: Particles,
+        walls: Vec<Wall>,
+        model: ContactModel,
+        settings: WorldSettings,
+    ) -> Self {
         let r_max = p.radius.iter().copied().fold(0.0, f64::max);
         let t_c = shortest_collision_time(&model, &p);
-        let mut world = Self {
+        Self {
             wall_hist: vec![[0.0; 3]; p.len() * walls.len().max(1)],
             wall_mask: Vec::new(),
             p,
             walls,
             model,
             settings,
-            nl: NeighbourList::new(sf * 2.0 * r_max),
+            nl: NeighbourList::new(settings.skin_fraction * 2.0 * r_max),
             kin2: Records::default(),
             kin3: Records::default(),
             kin2_next: Records::default(),
@@ -148,12 +120,7 @@ impl World {
             dt: 0.0,
             steps: 0,
             t_c,
-        };
-        world.dt = world.suggested_dt(20.0);
-        world.fill_kin();
-        world.rebuild();
-        world.compute_forces(Par::Seq);
-        Ok(world)
+        }
     }
 
     /// The particles (in the world's current order; see [`Particles::id`]).
@@ -388,6 +355,8 @@ impl World {
         self.accel_stale = false;
     }
 
+    /// Rebuilds the neighbour list, reorders the per-particle state with the
+    /// particles, and refreshes the constants and wall masks.
     fn rebuild(&mut self) {
         let n_w = self.walls.len().max(1);
         let (wall_hist, k2, k3) = (&mut self.wall_hist, &mut self.kin2, &mut self.kin3);
@@ -410,7 +379,12 @@ impl World {
         } else {
             self.nl.rebuild::<false>(&mut self.p, permute);
         }
-        // Per-pair and per-particle constants, in the new order.
+        self.refresh_constants();
+        self.refresh_wall_mask();
+    }
+
+    /// Per-pair and per-particle constants, in the order of the last build.
+    fn refresh_constants(&mut self) {
         let p = &self.p;
         let model = self.model;
         self.nl.coef.clear();
@@ -428,8 +402,13 @@ impl World {
         self.inv_inertia.clear();
         self.inv_inertia
             .extend((0..p.len()).map(|i| 1.0 / p.inertia(i)));
+    }
+
+    /// The walls each particle may touch before the next build.
+    fn refresh_wall_mask(&mut self) {
         // A particle moves less than half the skin before the next build, so a wall
         // farther than R + skin now cannot be touched before then.
+        let p = &self.p;
         let skin = self.nl.skin;
         self.wall_mask.clear();
         self.wall_mask.extend((0..p.len()).map(|i| {
@@ -451,6 +430,67 @@ impl World {
             Dimension::Spatial => self.region::<true>(par, Plan::Forces, 0),
         };
     }
+}
+
+/// Refuses a skin outside (0, 2] diameters and a non-finite gravity.
+fn check_settings(settings: &WorldSettings) -> Result<(), DemError> {
+    let sf = settings.skin_fraction;
+    if !(sf.is_finite() && sf > 0.0 && sf <= 2.0) {
+        return Err(DemError::Parameter {
+            field: "skin_fraction",
+            value: sf,
+            allowed: "(0, 2] particle diameters",
+        });
+    }
+    for (k, g) in settings.gravity.iter().enumerate() {
+        if !g.is_finite() {
+            return Err(DemError::Parameter {
+                field: ["gravity.x", "gravity.y", "gravity.z"][k],
+                value: *g,
+                allowed: "finite",
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The walls that act in `dimension` (planar: those with in-plane normals), at most
+/// [`MAX_WALLS`].
+fn active_walls(walls: Vec<Wall>, dimension: Dimension) -> Result<Vec<Wall>, DemError> {
+    let planar = dimension == Dimension::Planar;
+    let walls: Vec<Wall> = walls
+        .into_iter()
+        .filter(|w| !planar || w.is_in_plane())
+        .collect();
+    if walls.len() > MAX_WALLS {
+        return Err(DemError::Parameter {
+            field: "walls",
+            value: walls.len() as f64,
+            allowed: "at most 64 active walls",
+        });
+    }
+    Ok(walls)
+}
+
+/// Refuses a particle that starts more than 10 % of its radius inside a wall.
+fn check_outside_walls(p: &Particles, walls: &[Wall]) -> Result<(), DemError> {
+    // A packed bed rests on its walls with small contact overlaps (~0.03 % of R under
+    // the seed's bed weight); more than 10 % of R is a particle placed inside.
+    for i in 0..p.len() {
+        for (wi, w) in walls.iter().enumerate() {
+            let overlap = p.radius[i] - w.distance(p.pos[i]);
+            if overlap > 0.1 * p.radius[i] {
+                return Err(DemError::InsideWall {
+                    index: i,
+                    pos: p.pos[i],
+                    radius: p.radius[i],
+                    wall: wi,
+                    overlap,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Shortest binary collision time among the particle sizes present (pairs of the

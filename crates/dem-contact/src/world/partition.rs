@@ -29,6 +29,17 @@ impl Partition {
     /// balanced by particles and pairs; each block's incoming pairs; and, for more than
     /// one block, each block's window of records and the part of it others read.
     fn build(&mut self, pairs: &[[u32; 2]], n: usize, threads: usize, d3: bool) {
+        self.balance(pairs, n, threads);
+        self.find_incoming(pairs);
+        self.windows.clear();
+        if threads > 1 {
+            self.build_windows(pairs, d3);
+        }
+        self.threads = threads;
+    }
+
+    /// Block bounds that balance particles and pairs, and the pairs of each block.
+    fn balance(&mut self, pairs: &[[u32; 2]], n: usize, threads: usize) {
         let first_pairs = |i: usize| pairs.partition_point(|p| (p[0] as usize) < i);
         // A particle's own work (walls, kicks, records) weighs 1.4 pairs: the balance
         // that measured fastest on two threads (0.6–2.0 tried).
@@ -54,7 +65,11 @@ impl Partition {
         self.pair_bounds.clear();
         self.pair_bounds
             .extend(self.bounds.iter().map(|&b| first_pairs(b)));
-        // Pairs reaching into a later block, listed under that block in pair order.
+    }
+
+    /// The pairs reaching into a later block, listed under that block in pair order.
+    fn find_incoming(&mut self, pairs: &[[u32; 2]]) {
+        let threads = self.bounds.len() - 1;
         let bounds = &self.bounds;
         let block_of = |i: u32| bounds[1..].partition_point(|&b| b <= i as usize);
         let mut reach: Vec<(usize, u32)> = pairs
@@ -71,11 +86,6 @@ impl Partition {
         self.in_bounds.clear();
         self.in_bounds
             .extend((0..=threads).map(|t| reach.partition_point(|&(b, _)| b < t)));
-        self.windows.clear();
-        if threads > 1 {
-            self.build_windows(pairs, d3);
-        }
-        self.threads = threads;
     }
 
     /// Each block reads its own particles, the first particles of its incoming pairs and

@@ -214,35 +214,39 @@ impl<'f, 'b> Region<'f, 'b> {
                     return;
                 }
             }
-            let phase = self.plan.phase(self.g0 + s as u64);
-            let (max_d2, bad) = {
-                let _guard = AbortOnUnwind(&self.abort);
-                let mut guard = self.blocks[t]
-                    .lock()
-                    .unwrap_or_else(std::sync::PoisonError::into_inner);
-                let (block, win) = &mut *guard;
-                let shared = self.kins[s % 2];
-                let own = block.base..block.base + block.pos.len();
-                let p = s % 2;
-                win.fill(p, &shared, own, s == 0);
-                let (cur2, next2) = pair_of(&mut win.w2, p);
-                let (cur3, next3) = pair_of(&mut win.w3, p);
-                let mut kin = Private {
-                    lo: win.lo,
-                    export: win.export,
-                    cur2,
-                    cur3,
-                    next2,
-                    next3,
-                    shared,
-                };
-                phase.run::<D3>(&self.frame, block, &mut kin)
-            };
+            let (max_d2, bad) = self.run_block::<D3>(s, t);
             let slot = &self.slots[s % 2][t];
             slot.max_d2.store(max_d2.to_bits(), Ordering::Relaxed);
             slot.bad.store(bad, Ordering::Relaxed);
             self.done.fetch_add(1, Ordering::Release);
         }
+    }
+
+    /// Runs block `t` of section `s` on its private window of records (see
+    /// [`kernel::finish`] for the result).
+    fn run_block<const D3: bool>(&self, s: usize, t: usize) -> (f64, usize) {
+        let phase = self.plan.phase(self.g0 + s as u64);
+        let _guard = AbortOnUnwind(&self.abort);
+        let mut guard = self.blocks[t]
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let (block, win) = &mut *guard;
+        let shared = self.kins[s % 2];
+        let own = block.base..block.base + block.pos.len();
+        let p = s % 2;
+        win.fill(p, &shared, own, s == 0);
+        let (cur2, next2) = pair_of(&mut win.w2, p);
+        let (cur3, next3) = pair_of(&mut win.w3, p);
+        let mut kin = Private {
+            lo: win.lo,
+            export: win.export,
+            cur2,
+            cur3,
+            next2,
+            next3,
+            shared,
+        };
+        phase.run::<D3>(&self.frame, block, &mut kin)
     }
 
     /// Waits until `target` blocks are done; false if the region was aborted.
@@ -354,6 +358,16 @@ struct Cuts<'a> {
     stride: usize,
 }
 
+/// What a region reads ([`Frame`]), the block of all particles, the record buffers, and
+/// where and with which windows the partition cuts the block.
+struct RegionParts<'a> {
+    frame: Frame<'a>,
+    whole: Block<'a>,
+    bufs: Buffers<'a>,
+    cuts: Cuts<'a>,
+    windows: &'a mut [Window],
+}
+
 /// A region on the calling thread alone: one block, plain loads and stores.
 #[inline(always)]
 fn run_alone<const D3: bool>(
@@ -432,7 +446,31 @@ impl World {
         };
         self.partition(threads);
         self.size_buffers::<D3>();
-        let stride = self.walls.len().max(1);
+        let span = Span {
+            plan,
+            g0,
+            half_skin2: 0.25 * self.nl.skin.powi(2),
+        };
+        let parts = self.region_parts::<D3>();
+        let (ran, last) = if threads == 1 {
+            run_alone::<D3>(&parts.frame, parts.whole, parts.bufs, span)
+        } else {
+            let kins = parts.bufs.shared();
+            run_shared::<D3>(
+                parts.frame,
+                parts.whole,
+                parts.windows,
+                parts.cuts,
+                kins,
+                span,
+            )
+        };
+        self.close_region(plan, g0, ran, threads);
+        (ran, last)
+    }
+
+    /// The world's data as a region works on it.
+    fn region_parts<const D3: bool>(&mut self) -> RegionParts<'_> {
         let Particles {
             pos,
             vel,
@@ -443,7 +481,7 @@ impl World {
             torque,
             ..
         } = &mut self.p;
-        let fr = Frame {
+        let frame = Frame {
             pairs: &self.nl.pairs,
             coef: &self.nl.coef,
             model: self.model,
@@ -482,24 +520,19 @@ impl World {
             k3: &mut self.kin3,
             k3n: &mut self.kin3_next,
         };
-        let span = Span {
-            plan,
-            g0,
-            half_skin2: 0.25 * self.nl.skin.powi(2),
+        let cuts = Cuts {
+            bounds: &part.bounds,
+            pair_bounds: &part.pair_bounds,
+            in_bounds: &part.in_bounds,
+            stride: self.walls.len().max(1),
         };
-        let (ran, last) = if threads == 1 {
-            run_alone::<D3>(&fr, whole, bufs, span)
-        } else {
-            let cuts = Cuts {
-                bounds: &part.bounds,
-                pair_bounds: &part.pair_bounds,
-                in_bounds: &part.in_bounds,
-                stride,
-            };
-            run_shared::<D3>(fr, whole, &mut part.windows, cuts, bufs.shared(), span)
-        };
-        self.close_region(plan, g0, ran, threads);
-        (ran, last)
+        RegionParts {
+            frame,
+            whole,
+            bufs,
+            cuts,
+            windows: &mut part.windows,
+        }
     }
 
     /// Buffers a region writes, at the particle count.

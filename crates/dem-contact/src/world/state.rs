@@ -65,21 +65,7 @@ impl World {
     /// walls and settings. Refuses a state of another particle count or wall count, or
     /// whose time step breaks this world's limit.
     pub fn restore(&mut self, state: WorldState) -> Result<(), DemError> {
-        let stride = self.walls.len().max(1);
-        if state.p.len() != self.p.len() || state.wall_hist.len() != state.p.len() * stride {
-            return Err(DemError::Parameter {
-                field: "state",
-                value: state.p.len() as f64,
-                allowed: "a state of a world with the same particles and walls",
-            });
-        }
-        if !(state.dt > 0.0 && state.dt <= self.max_dt()) {
-            return Err(DemError::TimeStep {
-                dt: state.dt,
-                limit: self.max_dt(),
-                t_c: self.t_c,
-            });
-        }
+        self.check_restorable(&state)?;
         let WorldState {
             p,
             nl,
@@ -113,6 +99,27 @@ impl World {
         self.dt = dt;
         self.steps = steps;
         self.part = Partition::default();
+        Ok(())
+    }
+
+    /// Refuses a state of another particle or wall count, or whose time step breaks
+    /// this world's limit.
+    fn check_restorable(&self, state: &WorldState) -> Result<(), DemError> {
+        let stride = self.walls.len().max(1);
+        if state.p.len() != self.p.len() || state.wall_hist.len() != state.p.len() * stride {
+            return Err(DemError::Parameter {
+                field: "state",
+                value: state.p.len() as f64,
+                allowed: "a state of a world with the same particles and walls",
+            });
+        }
+        if !(state.dt > 0.0 && state.dt <= self.max_dt()) {
+            return Err(DemError::TimeStep {
+                dt: state.dt,
+                limit: self.max_dt(),
+                t_c: self.t_c,
+            });
+        }
         Ok(())
     }
 }
