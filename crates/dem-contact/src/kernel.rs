@@ -291,6 +291,7 @@ fn k_none() -> Kick {
     }
 }
 
+/// [`finish`] with the next kick's presence a compile-time constant.
 fn finish_k<const D3: bool, const KICK: bool>(
     fr: &Frame,
     b: &mut Block,
@@ -303,79 +304,25 @@ fn finish_k<const D3: bool, const KICK: bool>(
     let (mut max_d2, mut bad) = (0.0f64, usize::MAX);
     for l in 0..b.pos.len() {
         let i = b.base + l;
-        let (mut f, mut t) = if D3 {
-            let ft = (b.sum_f[l], b.sum_t[l]);
-            b.sum_t[l] = [0.0; 3];
-            ft
-        } else {
-            let s = b.sum_f[l];
-            ([s[0], s[1], 0.0], [0.0, 0.0, s[2]])
-        };
-        b.sum_f[l] = [0.0; 3];
+        let (mut f, mut t) = take_pair_sums::<D3>(fr, b, l);
         let ri = fr.radius[i];
-        for q in 0..3 {
-            t[q] *= ri;
-        }
         let mut mask = fr.wall_mask[i];
         while mask != 0 {
             let wi = mask.trailing_zeros() as usize;
             mask &= mask - 1;
             let wall = &fr.walls[wi];
             let hw = &mut b.wall_hist[l * stride + wi];
-            let n = [-wall.normal[0], -wall.normal[1], -wall.normal[2]];
             if D3 {
-                let a = kin.get3(i);
-                let dist = wall.distance([a[0], a[1], a[2]]);
-                if dist >= ri {
-                    *hw = [0.0; 3];
-                    continue;
-                }
-                let w = [ri * a[6], ri * a[7], ri * a[8]];
-                let v = [a[3], a[4], a[5]];
-                let (wf, wa) = contact3(&fr.model, &fr.wall_coef[i], ri - dist, n, v, w, fr.dt, hw);
-                for q in 0..3 {
-                    f[q] += wf[q];
-                    t[q] += ri * wa[q];
-                }
+                wall3(fr, kin, (i, ri), wall, hw, &mut f, &mut t);
             } else {
-                let a = kin.get2(i);
-                let dist = (a[0] - wall.point[0]) * wall.normal[0]
-                    + (a[1] - wall.point[1]) * wall.normal[1];
-                if dist >= ri {
-                    hw[0] = 0.0;
-                    continue;
-                }
-                let (wf, wa) = contact2(
-                    &fr.model,
-                    &fr.wall_coef[i],
-                    ri - dist,
-                    [n[0], n[1]],
-                    [a[2], a[3]],
-                    ri * a[4],
-                    fr.dt,
-                    &mut hw[0],
-                );
-                f[0] += wf[0];
-                f[1] += wf[1];
-                t[2] += ri * wa;
+                wall2(fr, kin, (i, ri), wall, &mut hw[0], &mut f, &mut t);
             }
         }
         if store {
             b.f_contact[l] = f;
             b.torque[l] = t;
         }
-        let dims = if D3 { 3 } else { 2 };
-        let (mut acc, mut v) = (b.accel[l], b.vel[l]);
-        for k in 0..dims {
-            acc[k] = (f[k] + fr.f_ext[i][k]) * fr.inv_mass[i] + fr.gravity[k];
-            v[k] += h_close * acc[k];
-        }
-        let ks = if D3 { 0 } else { 2 };
-        let (mut alp, mut w) = (b.alpha[l], b.omega[l]);
-        for k in ks..3 {
-            alp[k] = t[k] * fr.inv_inertia[i];
-            w[k] += h_close * alp[k];
-        }
+        let [acc, alp, v, w] = accelerate::<D3>(fr, b, l, f, t, h_close);
         if KICK {
             // The accelerations go straight on to the next kick: only a section that
             // ends a call without one keeps them (velocity Verlet's next call opens
@@ -393,6 +340,116 @@ fn finish_k<const D3: bool, const KICK: bool>(
         }
     }
     (max_d2, bad)
+}
+
+/// Particle `l`'s pair force and torque (`R Σ n × F_t`), its sums zeroed for the next
+/// section.
+#[inline(always)]
+fn take_pair_sums<const D3: bool>(fr: &Frame, b: &mut Block, l: usize) -> ([f64; 3], [f64; 3]) {
+    let (f, mut t) = if D3 {
+        let ft = (b.sum_f[l], b.sum_t[l]);
+        b.sum_t[l] = [0.0; 3];
+        ft
+    } else {
+        let s = b.sum_f[l];
+        ([s[0], s[1], 0.0], [0.0, 0.0, s[2]])
+    };
+    b.sum_f[l] = [0.0; 3];
+    let ri = fr.radius[b.base + l];
+    for q in 0..3 {
+        t[q] *= ri;
+    }
+    (f, t)
+}
+
+/// The 3D contact of particle `i` (radius `ri`) with `wall`, added to `f` and `t`, or its history
+/// `hw` cleared if they do not touch.
+#[inline(always)]
+fn wall3(
+    fr: &Frame,
+    kin: &mut impl Kin,
+    (i, ri): (usize, f64),
+    wall: &Wall,
+    hw: &mut [f64; 3],
+    f: &mut [f64; 3],
+    t: &mut [f64; 3],
+) {
+    let n = [-wall.normal[0], -wall.normal[1], -wall.normal[2]];
+    let a = kin.get3(i);
+    let dist = wall.distance([a[0], a[1], a[2]]);
+    if dist >= ri {
+        *hw = [0.0; 3];
+        return;
+    }
+    let w = [ri * a[6], ri * a[7], ri * a[8]];
+    let v = [a[3], a[4], a[5]];
+    let (wf, wa) = contact3(&fr.model, &fr.wall_coef[i], ri - dist, n, v, w, fr.dt, hw);
+    for q in 0..3 {
+        f[q] += wf[q];
+        t[q] += ri * wa[q];
+    }
+}
+
+/// The planar contact of particle `i` (radius `ri`) with `wall`, added to `f` and `t`, or its history
+/// `hw` cleared if they do not touch.
+#[inline(always)]
+fn wall2(
+    fr: &Frame,
+    kin: &mut impl Kin,
+    (i, ri): (usize, f64),
+    wall: &Wall,
+    hw: &mut f64,
+    f: &mut [f64; 3],
+    t: &mut [f64; 3],
+) {
+    let n = [-wall.normal[0], -wall.normal[1]];
+    let a = kin.get2(i);
+    let dist = (a[0] - wall.point[0]) * wall.normal[0] + (a[1] - wall.point[1]) * wall.normal[1];
+    if dist >= ri {
+        *hw = 0.0;
+        return;
+    }
+    let (wf, wa) = contact2(
+        &fr.model,
+        &fr.wall_coef[i],
+        ri - dist,
+        n,
+        [a[2], a[3]],
+        ri * a[4],
+        fr.dt,
+        hw,
+    );
+    f[0] += wf[0];
+    f[1] += wf[1];
+    t[2] += ri * wa;
+}
+
+/// Particle `l`'s acceleration and angular acceleration from force `f` and torque `t`
+/// (gravity and `f_ext` included), and its velocities after the kick `h_close`:
+/// `[a, α, v, ω]`.
+#[inline(always)]
+fn accelerate<const D3: bool>(
+    fr: &Frame,
+    b: &Block,
+    l: usize,
+    f: [f64; 3],
+    t: [f64; 3],
+    h_close: f64,
+) -> [[f64; 3]; 4] {
+    let i = b.base + l;
+    let dims = if D3 { 3 } else { 2 };
+    let (mut acc, mut v) = (b.accel[l], b.vel[l]);
+    for k in 0..dims {
+        acc[k] = (f[k] + fr.f_ext[i][k]) * fr.inv_mass[i] + fr.gravity[k];
+        v[k] += h_close * acc[k];
+    }
+    let ks = if D3 { 0 } else { 2 };
+    let (mut alp, mut w) = (b.alpha[l], b.omega[l]);
+    for k in ks..3 {
+        alp[k] = t[k] * fr.inv_inertia[i];
+        w[k] += h_close * alp[k];
+    }
+    [acc, alp, v, w]
 }
 
 /// [`Kick`] for every particle of the block; returns as [`finish`] does.
