@@ -19,6 +19,7 @@ mod records;
 
 use crate::Wall;
 use crate::law::ContactModel;
+use crate::slot::{PLANAR_SLIP, PLANAR_TORQUE, coef::Coef, planar, spatial};
 use contact::{contact2, contact3};
 pub(crate) use records::{Kin, Own, Private, Records, Shared, Window};
 
@@ -36,12 +37,12 @@ pub(crate) struct Kick {
 #[derive(Clone, Copy)]
 pub(crate) struct Frame<'a> {
     pub pairs: &'a [[u32; 2]],
-    pub coef: &'a [[f64; 4]],
+    pub coef: &'a [Coef],
     pub model: ContactModel,
     pub dt: f64,
     pub gravity: [f64; 3],
     pub walls: &'a [Wall],
-    pub wall_coef: &'a [[f64; 4]],
+    pub wall_coef: &'a [Coef],
     pub wall_mask: &'a [u64],
     pub inv_mass: &'a [f64],
     pub inv_inertia: &'a [f64],
@@ -67,7 +68,7 @@ pub(crate) struct Block<'a> {
     pub accel: &'a mut [[f64; 3]],
     pub alpha: &'a mut [[f64; 3]],
     /// Pair sums, zeroed by `finish` as it reads them. Planar mode keeps the z torque
-    /// in `sum_f[_][2]` and leaves `sum_t` empty.
+    /// in `sum_f[_][PLANAR_TORQUE]` and leaves `sum_t` empty.
     pub sum_f: &'a mut [[f64; 3]],
     pub sum_t: &'a mut [[f64; 3]],
     /// `len * stride` entries: particle `l`'s history on wall `w` at `l * stride + w`.
@@ -143,13 +144,14 @@ fn pair3(
     kin: &mut impl Kin,
     i: usize,
     j: usize,
-    coef: &[f64; 4],
+    coef: &Coef,
     h: &mut [f64; 3],
 ) -> Option<([f64; 3], [f64; 3])> {
+    use spatial::{R, VX, VY, VZ, WX, WY, WZ, X, Y, Z};
     let (a, b) = (kin.get3(i), kin.get3(j));
-    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let d = [b[X] - a[X], b[Y] - a[Y], b[Z] - a[Z]];
     let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    let rs = a[9] + b[9];
+    let rs = a[R] + b[R];
     if r2 >= rs * rs {
         *h = [0.0; 3];
         return None;
@@ -158,29 +160,31 @@ fn pair3(
     let inv_r = 1.0 / r;
     let n = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
     let w = [
-        a[9] * a[6] + b[9] * b[6],
-        a[9] * a[7] + b[9] * b[7],
-        a[9] * a[8] + b[9] * b[8],
+        a[R] * a[WX] + b[R] * b[WX],
+        a[R] * a[WY] + b[R] * b[WY],
+        a[R] * a[WZ] + b[R] * b[WZ],
     ];
-    let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
+    let rel = [a[VX] - b[VX], a[VY] - b[VY], a[VZ] - b[VZ]];
     Some(contact3(&fr.model, coef, rs - r, n, rel, w, fr.dt, h))
 }
 
-/// The planar contact of pair `(i, j)`: `[f_x, f_y, F_t]` on `i` (`F_t` is the z
-/// component of `n × F_t`), or `None` (history cleared) if they do not touch.
+/// The planar contact of pair `(i, j)`: `[f_x, f_y, F_t]` on `i` (`F_t`, the z
+/// component of `n × F_t`, in slot [`PLANAR_TORQUE`]), or `None` (history cleared) if
+/// they do not touch.
 #[inline(always)]
 fn pair2(
     fr: &Frame,
     kin: &mut impl Kin,
     i: usize,
     j: usize,
-    coef: &[f64; 4],
+    coef: &Coef,
     h: &mut f64,
 ) -> Option<[f64; 3]> {
+    use planar::{R, VX, VY, WZ, X, Y};
     let (a, b) = (kin.get2(i), kin.get2(j));
-    let d = [b[0] - a[0], b[1] - a[1]];
+    let d = [b[X] - a[X], b[Y] - a[Y]];
     let r2 = d[0] * d[0] + d[1] * d[1];
-    let rs = a[5] + b[5];
+    let rs = a[R] + b[R];
     if r2 >= rs * rs {
         *h = 0.0;
         return None;
@@ -188,8 +192,8 @@ fn pair2(
     let r = r2.sqrt();
     let inv_r = 1.0 / r;
     let n = [d[0] * inv_r, d[1] * inv_r];
-    let wz = a[5] * a[4] + b[5] * b[4];
-    let rel = [a[2] - b[2], a[3] - b[3]];
+    let wz = a[R] * a[WZ] + b[R] * b[WZ];
+    let rel = [a[VX] - b[VX], a[VY] - b[VY]];
     let (f, t) = contact2(&fr.model, coef, rs - r, n, rel, wz, fr.dt, h);
     Some([f[0], f[1], t])
 }
@@ -235,25 +239,25 @@ pub(crate) fn forces<const D3: bool>(fr: &Frame, b: &mut Block, kin: &mut impl K
         for (&k, h) in b.incoming.iter().zip(b.cross_hist.iter_mut()) {
             let [i, j] = fr.pairs[k as usize];
             let c = &fr.coef[k as usize];
-            if let Some(f) = pair2(fr, kin, i as usize, j as usize, c, &mut h[0]) {
+            if let Some(f) = pair2(fr, kin, i as usize, j as usize, c, &mut h[PLANAR_SLIP]) {
                 let lj = j as usize - base;
                 sf[lj][0] -= f[0];
                 sf[lj][1] -= f[1];
-                sf[lj][2] += f[2];
+                sf[lj][PLANAR_TORQUE] += f[PLANAR_TORQUE];
             }
         }
         for ((&[i, j], c), h) in pairs.iter().zip(coef).zip(b.hist.iter_mut()) {
             let (i, j) = (i as usize, j as usize);
-            if let Some(f) = pair2(fr, kin, i, j, c, &mut h[0]) {
+            if let Some(f) = pair2(fr, kin, i, j, c, &mut h[PLANAR_SLIP]) {
                 let li = i - base;
                 sf[li][0] += f[0];
                 sf[li][1] += f[1];
-                sf[li][2] += f[2];
+                sf[li][PLANAR_TORQUE] += f[PLANAR_TORQUE];
                 if j < end {
                     let lj = j - base;
                     sf[lj][0] -= f[0];
                     sf[lj][1] -= f[1];
-                    sf[lj][2] += f[2];
+                    sf[lj][PLANAR_TORQUE] += f[PLANAR_TORQUE];
                 }
             }
         }
@@ -315,7 +319,7 @@ fn finish_k<const D3: bool, const KICK: bool>(
             if D3 {
                 wall3(fr, kin, (i, ri), wall, hw, &mut f, &mut t);
             } else {
-                wall2(fr, kin, (i, ri), wall, &mut hw[0], &mut f, &mut t);
+                wall2(fr, kin, (i, ri), wall, &mut hw[PLANAR_SLIP], &mut f, &mut t);
             }
         }
         if store {
@@ -352,7 +356,7 @@ fn take_pair_sums<const D3: bool>(fr: &Frame, b: &mut Block, l: usize) -> ([f64;
         ft
     } else {
         let s = b.sum_f[l];
-        ([s[0], s[1], 0.0], [0.0, 0.0, s[2]])
+        ([s[0], s[1], 0.0], [0.0, 0.0, s[PLANAR_TORQUE]])
     };
     b.sum_f[l] = [0.0; 3];
     let ri = fr.radius[b.base + l];
@@ -374,15 +378,16 @@ fn wall3(
     f: &mut [f64; 3],
     t: &mut [f64; 3],
 ) {
+    use spatial::{VX, VY, VZ, WX, WY, WZ, X, Y, Z};
     let n = [-wall.normal[0], -wall.normal[1], -wall.normal[2]];
     let a = kin.get3(i);
-    let dist = wall.distance([a[0], a[1], a[2]]);
+    let dist = wall.distance([a[X], a[Y], a[Z]]);
     if dist >= ri {
         *hw = [0.0; 3];
         return;
     }
-    let w = [ri * a[6], ri * a[7], ri * a[8]];
-    let v = [a[3], a[4], a[5]];
+    let w = [ri * a[WX], ri * a[WY], ri * a[WZ]];
+    let v = [a[VX], a[VY], a[VZ]];
     let (wf, wa) = contact3(&fr.model, &fr.wall_coef[i], ri - dist, n, v, w, fr.dt, hw);
     for q in 0..3 {
         f[q] += wf[q];
@@ -402,9 +407,10 @@ fn wall2(
     f: &mut [f64; 3],
     t: &mut [f64; 3],
 ) {
+    use planar::{VX, VY, WZ, X, Y};
     let n = [-wall.normal[0], -wall.normal[1]];
     let a = kin.get2(i);
-    let dist = (a[0] - wall.point[0]) * wall.normal[0] + (a[1] - wall.point[1]) * wall.normal[1];
+    let dist = (a[X] - wall.point[0]) * wall.normal[0] + (a[Y] - wall.point[1]) * wall.normal[1];
     if dist >= ri {
         *hw = 0.0;
         return;
@@ -414,8 +420,8 @@ fn wall2(
         &fr.wall_coef[i],
         ri - dist,
         n,
-        [a[2], a[3]],
-        ri * a[4],
+        [a[VX], a[VY]],
+        ri * a[WZ],
         fr.dt,
         hw,
     );
@@ -508,12 +514,9 @@ fn kick_one<const D3: bool>(
     b.omega[l] = w;
     let r = fr.radius[i];
     if D3 {
-        let rec = [
-            x[0], x[1], x[2], vp[0], vp[1], vp[2], wp[0], wp[1], wp[2], r,
-        ];
-        kin.set3(i, rec);
+        kin.set3(i, spatial::record(x, vp, wp, r));
     } else {
-        kin.set2(i, [x[0], x[1], vp[0], vp[1], wp[2], r]);
+        kin.set2(i, planar::record(x, vp, wp, r));
     }
     // A non-finite position makes d2 NaN.
     (d2, d2.is_finite() && vp.iter().all(|v| v.is_finite()))

@@ -2,6 +2,7 @@
 //! Hertz–Mindlin, both with a Coulomb slider and tangential history.
 
 use crate::DemError;
+use crate::slot::coef::{self, C_N, C_T, Coef, K_N, K_T};
 use std::f64::consts::PI;
 
 /// A contact law as written in a scene file: plain data, validated by
@@ -276,12 +277,13 @@ pub(crate) struct NormalResponse {
 impl ContactModel {
     /// Per-contact constants for effective mass `m_eff` and radius `r_eff`, computed
     /// once per neighbour pair (and per particle for walls) so that the force kernel
-    /// needs no square root for the linear law. Linear: `[k_n, c_n, k_t, c_t]`. Hertz:
+    /// needs no square root for the linear law. Slots `K_N, C_N, K_T, C_T` (see
+    /// `slot::coef`): linear `[k_n, c_n, k_t, c_t]`; Hertz
     /// `[k_hz, α √(m* k_hz), 8 G* √R*, α √(2/7 m* 8 G* √R*)]`, to be multiplied by the
     /// powers of the overlap in [`ContactModel::respond`].
     #[inline]
     #[must_use]
-    pub(crate) fn pair_coefficients(&self, m_eff: f64, r_eff: f64) -> [f64; 4] {
+    pub(crate) fn pair_coefficients(&self, m_eff: f64, r_eff: f64) -> Coef {
         match *self {
             ContactModel::Linear {
                 k_n,
@@ -295,7 +297,12 @@ impl ContactModel {
                 } else {
                     0.0
                 };
-                [k_n, 2.0 * zeta * (m_eff * k_n).sqrt(), k_t, c_t]
+                let mut c = [0.0; coef::LEN];
+                c[K_N] = k_n;
+                c[C_N] = 2.0 * zeta * (m_eff * k_n).sqrt();
+                c[K_T] = k_t;
+                c[C_T] = c_t;
+                c
             }
             ContactModel::HertzMindlin {
                 e_star,
@@ -306,12 +313,12 @@ impl ContactModel {
                 let sr = r_eff.sqrt();
                 let k_hz = 4.0 / 3.0 * e_star * sr;
                 let k_t0 = 8.0 * g_star * sr;
-                [
-                    k_hz,
-                    alpha * (m_eff * k_hz).sqrt(),
-                    k_t0,
-                    alpha * (2.0 / 7.0 * m_eff * k_t0).sqrt(),
-                ]
+                let mut c = [0.0; coef::LEN];
+                c[K_N] = k_hz;
+                c[C_N] = alpha * (m_eff * k_hz).sqrt();
+                c[K_T] = k_t0;
+                c[C_T] = alpha * (2.0 / 7.0 * m_eff * k_t0).sqrt();
+                c
             }
         }
     }
@@ -321,21 +328,21 @@ impl ContactModel {
     /// linear `F_n = k_n δ + c_n δ'`; Hertz `F_n = k_hz δ^(3/2) + c δ^(1/4) δ'`,
     /// `k_t = k_t0 √δ`, `c_t = c_t0 δ^(1/4)`.
     #[inline(always)]
-    pub(crate) fn respond(&self, coef: &[f64; 4], delta: f64, delta_dot: f64) -> NormalResponse {
+    pub(crate) fn respond(&self, coef: &Coef, delta: f64, delta_dot: f64) -> NormalResponse {
         match *self {
             ContactModel::Linear { friction, .. } => NormalResponse {
-                f_n: coef[0] * delta + coef[1] * delta_dot,
-                k_t: coef[2],
-                c_t: coef[3],
+                f_n: coef[K_N] * delta + coef[C_N] * delta_dot,
+                k_t: coef[K_T],
+                c_t: coef[C_T],
                 mu: friction,
             },
             ContactModel::HertzMindlin { friction, .. } => {
                 let sd = delta.sqrt();
                 let qd = sd.sqrt();
                 NormalResponse {
-                    f_n: coef[0] * delta * sd + coef[1] * qd * delta_dot,
-                    k_t: coef[2] * sd,
-                    c_t: coef[3] * qd,
+                    f_n: coef[K_N] * delta * sd + coef[C_N] * qd * delta_dot,
+                    k_t: coef[K_T] * sd,
+                    c_t: coef[C_T] * qd,
                     mu: friction,
                 }
             }

@@ -38,6 +38,7 @@ mod kernel;
 mod law;
 mod neighbours;
 mod particles;
+mod slot;
 mod wall;
 mod world;
 

@@ -2,6 +2,7 @@
 //! and contact history carried across rebuilds by particle id.
 
 use crate::Particles;
+use crate::slot::coef::Coef;
 
 /// Neighbour pairs with their per-pair buffers.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -13,7 +14,7 @@ pub(crate) struct NeighbourList {
     pub hist: Vec<[f64; 3]>,
     /// Contact constants of each pair (see `ContactModel::pair_coefficients`), filled by
     /// the world after each build.
-    pub coef: Vec<[f64; 4]>,
+    pub coef: Vec<Coef>,
     /// Positions at the last build.
     pub pos_at_build: Vec<[f64; 3]>,
     /// Verlet skin (m).

@@ -13,6 +13,7 @@ mod state;
 use crate::kernel::{Kick, Records};
 use crate::law::ContactModel;
 use crate::neighbours::NeighbourList;
+use crate::slot::{coef::Coef, planar, spatial};
 use crate::{DemError, Par, Particles, Wall};
 use partition::Partition;
 use schedule::Plan;
@@ -32,18 +33,18 @@ pub struct World {
     wall_hist: Vec<[f64; 3]>,
     /// Walls within reach (radius + skin) of each particle at the last build, as bits.
     wall_mask: Vec<u64>,
-    /// Packed contact state the force kernels read, one record per particle: planar
-    /// `[x, y, v_x, v_y, ω_z, R]`, 3D `[x, y, z, v_x, v_y, v_z, ω_x, ω_y, ω_z, R]`.
-    /// Velocities are the predicted end-of-step ones for velocity Verlet.
-    kin2: Records<6>,
-    kin3: Records<10>,
+    /// Packed contact state the force kernels read, one record per particle (slots in
+    /// `slot::planar` and `slot::spatial`): position, velocity, angular velocity and
+    /// radius. Velocities are the predicted end-of-step ones for velocity Verlet.
+    kin2: Records<{ planar::LEN }>,
+    kin3: Records<{ spatial::LEN }>,
     /// The records a section writes for the next one (swapped in after it).
-    kin2_next: Records<6>,
-    kin3_next: Records<10>,
+    kin2_next: Records<{ planar::LEN }>,
+    kin3_next: Records<{ spatial::LEN }>,
     /// Set when the caller changed velocities, so the packed state must be refilled.
     kin_stale: bool,
     /// Contact constants of each particle against a wall (`m* = m`, `R* = R`).
-    wall_coef: Vec<[f64; 4]>,
+    wall_coef: Vec<Coef>,
     inv_mass: Vec<f64>,
     inv_inertia: Vec<f64>,
     /// Pair forces and `Σ n × F_t` summed per particle (see `kernel::forces`).
@@ -321,18 +322,12 @@ impl World {
     fn fill_kin(&mut self) {
         let p = &self.p;
         let n = p.len();
+        let (x, v, w, r) = (&p.pos, &p.vel, &p.omega, &p.radius);
         if self.settings.dimension == Dimension::Spatial {
-            let rec = |i: usize| {
-                let (x, v, w) = (p.pos[i], p.vel[i], p.omega[i]);
-                let r = p.radius[i];
-                [x[0], x[1], x[2], v[0], v[1], v[2], w[0], w[1], w[2], r]
-            };
+            let rec = |i: usize| spatial::record(x[i], v[i], w[i], r[i]);
             self.kin3 = (0..n).map(rec).collect::<Vec<_>>().into();
         } else {
-            let rec = |i: usize| {
-                let (x, v, w) = (p.pos[i], p.vel[i], p.omega[i]);
-                [x[0], x[1], v[0], v[1], w[2], p.radius[i]]
-            };
+            let rec = |i: usize| planar::record(x[i], v[i], w[i], r[i]);
             self.kin2 = (0..n).map(rec).collect::<Vec<_>>().into();
         }
         self.kin_stale = false;

@@ -2,6 +2,7 @@
 //! motion, with the tangential history, in 3D and in the plane.
 
 use crate::law::ContactModel;
+use crate::slot::coef::Coef;
 
 /// One contact in 3D, from the side of the first body: unit normal `n` from it towards
 /// the other, overlap `delta`, relative velocity of centres `rel = v_1 − v_2`,
@@ -12,7 +13,7 @@ use crate::law::ContactModel;
 #[inline(always)]
 pub(super) fn contact3(
     model: &ContactModel,
-    coef: &[f64; 4],
+    coef: &Coef,
     delta: f64,
     n: [f64; 3],
     rel: [f64; 3],
@@ -77,7 +78,7 @@ pub(super) fn contact3(
 #[inline(always)]
 pub(super) fn contact2(
     model: &ContactModel,
-    coef: &[f64; 4],
+    coef: &Coef,
     delta: f64,
     n: [f64; 2],
     rel: [f64; 2],

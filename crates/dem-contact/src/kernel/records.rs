@@ -2,6 +2,7 @@
 //! reaches them: exclusively on one thread, shared through relaxed atomics, or through
 //! a private window with its halo.
 
+use crate::slot::{planar, spatial};
 use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 
 /// Packed per-particle contact records (see `World`), shared by the blocks of a
@@ -68,28 +69,28 @@ impl<const R: usize> Clone for Records<R> {
 /// Access to the packed records of a section: this section's (`get`) and the next
 /// one's (`set`).
 pub(crate) trait Kin {
-    fn get2(&mut self, i: usize) -> [f64; 6];
-    fn get3(&mut self, i: usize) -> [f64; 10];
-    fn set2(&mut self, i: usize, v: [f64; 6]);
-    fn set3(&mut self, i: usize, v: [f64; 10]);
+    fn get2(&mut self, i: usize) -> planar::Record;
+    fn get3(&mut self, i: usize) -> spatial::Record;
+    fn set2(&mut self, i: usize, v: planar::Record);
+    fn set3(&mut self, i: usize, v: spatial::Record);
 }
 
 /// The calling thread alone: exclusive access, so plain loads and stores that the
 /// compiler may combine (relaxed atomics measured 4 % slower on one thread).
 pub(crate) struct Own<'a> {
-    pub cur2: &'a mut [[AtomicU64; 6]],
-    pub cur3: &'a mut [[AtomicU64; 10]],
-    pub next2: &'a mut [[AtomicU64; 6]],
-    pub next3: &'a mut [[AtomicU64; 10]],
+    pub cur2: &'a mut [[AtomicU64; planar::LEN]],
+    pub cur3: &'a mut [[AtomicU64; spatial::LEN]],
+    pub next2: &'a mut [[AtomicU64; planar::LEN]],
+    pub next3: &'a mut [[AtomicU64; spatial::LEN]],
 }
 
 /// Shared by the threads of a region: relaxed atomic loads and stores.
 #[derive(Clone, Copy)]
 pub(crate) struct Shared<'a> {
-    pub cur2: &'a [[AtomicU64; 6]],
-    pub cur3: &'a [[AtomicU64; 10]],
-    pub next2: &'a [[AtomicU64; 6]],
-    pub next3: &'a [[AtomicU64; 10]],
+    pub cur2: &'a [[AtomicU64; planar::LEN]],
+    pub cur3: &'a [[AtomicU64; spatial::LEN]],
+    pub next2: &'a [[AtomicU64; planar::LEN]],
+    pub next3: &'a [[AtomicU64; spatial::LEN]],
 }
 
 /// A block's private copy of the records it reads, global indices `lo..lo + len`, in
@@ -101,8 +102,8 @@ pub(crate) struct Window {
     /// Own particles below `export.0` or from `export.1` on lie in other blocks'
     /// windows, so their records also go to the shared buffer.
     pub export: (usize, usize),
-    pub w2: [Vec<[f64; 6]>; 2],
-    pub w3: [Vec<[f64; 10]>; 2],
+    pub w2: [Vec<planar::Record>; 2],
+    pub w3: [Vec<spatial::Record>; 2],
 }
 
 /// A block in a region: it reads its private window with plain loads (relaxed atomics
@@ -111,10 +112,10 @@ pub(crate) struct Window {
 pub(crate) struct Private<'a> {
     pub lo: usize,
     pub export: (usize, usize),
-    pub cur2: &'a [[f64; 6]],
-    pub cur3: &'a [[f64; 10]],
-    pub next2: &'a mut [[f64; 6]],
-    pub next3: &'a mut [[f64; 10]],
+    pub cur2: &'a [planar::Record],
+    pub cur3: &'a [spatial::Record],
+    pub next2: &'a mut [planar::Record],
+    pub next3: &'a mut [spatial::Record],
     pub shared: Shared<'a>,
 }
 
@@ -124,8 +125,8 @@ impl Window {
         &mut self,
         p: usize,
         own: std::ops::Range<usize>,
-        to2: &mut Records<6>,
-        to3: &mut Records<10>,
+        to2: &mut Records<{ planar::LEN }>,
+        to3: &mut Records<{ spatial::LEN }>,
     ) {
         let lo = self.lo;
         if self.w2[p].is_empty() {
@@ -166,22 +167,22 @@ impl Window {
 
 impl Kin for Private<'_> {
     #[inline(always)]
-    fn get2(&mut self, i: usize) -> [f64; 6] {
+    fn get2(&mut self, i: usize) -> planar::Record {
         self.cur2[i - self.lo]
     }
     #[inline(always)]
-    fn get3(&mut self, i: usize) -> [f64; 10] {
+    fn get3(&mut self, i: usize) -> spatial::Record {
         self.cur3[i - self.lo]
     }
     #[inline(always)]
-    fn set2(&mut self, i: usize, v: [f64; 6]) {
+    fn set2(&mut self, i: usize, v: planar::Record) {
         self.next2[i - self.lo] = v;
         if i < self.export.0 || i >= self.export.1 {
             shared_set(&self.shared.next2[i], v);
         }
     }
     #[inline(always)]
-    fn set3(&mut self, i: usize, v: [f64; 10]) {
+    fn set3(&mut self, i: usize, v: spatial::Record) {
         self.next3[i - self.lo] = v;
         if i < self.export.0 || i >= self.export.1 {
             shared_set(&self.shared.next3[i], v);
@@ -215,38 +216,38 @@ fn shared_set<const R: usize>(r: &[AtomicU64; R], v: [f64; R]) {
 
 impl Kin for Own<'_> {
     #[inline(always)]
-    fn get2(&mut self, i: usize) -> [f64; 6] {
+    fn get2(&mut self, i: usize) -> planar::Record {
         own_get(&mut self.cur2[i])
     }
     #[inline(always)]
-    fn get3(&mut self, i: usize) -> [f64; 10] {
+    fn get3(&mut self, i: usize) -> spatial::Record {
         own_get(&mut self.cur3[i])
     }
     #[inline(always)]
-    fn set2(&mut self, i: usize, v: [f64; 6]) {
+    fn set2(&mut self, i: usize, v: planar::Record) {
         own_set(&mut self.next2[i], v)
     }
     #[inline(always)]
-    fn set3(&mut self, i: usize, v: [f64; 10]) {
+    fn set3(&mut self, i: usize, v: spatial::Record) {
         own_set(&mut self.next3[i], v)
     }
 }
 
 impl Kin for Shared<'_> {
     #[inline(always)]
-    fn get2(&mut self, i: usize) -> [f64; 6] {
+    fn get2(&mut self, i: usize) -> planar::Record {
         shared_get(&self.cur2[i])
     }
     #[inline(always)]
-    fn get3(&mut self, i: usize) -> [f64; 10] {
+    fn get3(&mut self, i: usize) -> spatial::Record {
         shared_get(&self.cur3[i])
     }
     #[inline(always)]
-    fn set2(&mut self, i: usize, v: [f64; 6]) {
+    fn set2(&mut self, i: usize, v: planar::Record) {
         shared_set(&self.next2[i], v)
     }
     #[inline(always)]
-    fn set3(&mut self, i: usize, v: [f64; 10]) {
+    fn set3(&mut self, i: usize, v: spatial::Record) {
         shared_set(&self.next3[i], v)
     }
 }

@@ -2,6 +2,7 @@
 //! springs, and the gravitational potential.
 
 use super::{Dimension, World};
+use crate::slot::coef::Coef;
 
 impl World {
     /// Elastic energy stored in the normal springs of all contacts, walls included (J).
@@ -54,7 +55,7 @@ impl World {
     #[must_use]
     pub fn tangential_energy(&self) -> f64 {
         let p = &self.p;
-        let spring = |coef: &[f64; 4], delta: f64, h: &[f64; 3]| {
+        let spring = |coef: &Coef, delta: f64, h: &[f64; 3]| {
             let k_t = self.model.respond(coef, delta, 0.0).k_t;
             0.5 * k_t * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
         };

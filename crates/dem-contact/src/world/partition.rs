@@ -3,6 +3,7 @@
 
 use super::{Dimension, World};
 use crate::kernel::Window;
+use crate::slot::{planar, spatial};
 
 /// Particles split into contiguous blocks, one per thread (see the `kernel` module).
 /// Derived from the neighbour list; not part of the state.
@@ -103,8 +104,8 @@ impl Partition {
                 .fold(a, usize::min);
             let hi = own.iter().map(|p| p[1] as usize + 1).fold(b, usize::max);
             let (len2, len3) = if d3 { (0, hi - lo) } else { (hi - lo, 0) };
-            let buf2 = || vec![[0.0; 6]; len2];
-            let buf3 = || vec![[0.0; 10]; len3];
+            let buf2 = || vec![[0.0; planar::LEN]; len2];
+            let buf3 = || vec![[0.0; spatial::LEN]; len3];
             self.windows.push(Window {
                 lo,
                 hi,

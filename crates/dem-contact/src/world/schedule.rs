@@ -4,6 +4,7 @@
 
 use super::World;
 use crate::kernel::{self, Block, Frame, Kick, Kin, Own, Private, Records, Shared, Window};
+use crate::slot::{planar, spatial};
 use crate::{Par, Particles};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -293,10 +294,10 @@ impl<'f, 'b> Region<'f, 'b> {
 
 /// The two buffers of packed records, current and next at a region's start.
 struct Buffers<'a> {
-    k2: &'a mut Records<6>,
-    k2n: &'a mut Records<6>,
-    k3: &'a mut Records<10>,
-    k3n: &'a mut Records<10>,
+    k2: &'a mut Records<{ planar::LEN }>,
+    k2n: &'a mut Records<{ planar::LEN }>,
+    k3: &'a mut Records<{ spatial::LEN }>,
+    k3n: &'a mut Records<{ spatial::LEN }>,
 }
 
 impl<'a> Buffers<'a> {

@@ -2,6 +2,7 @@
 
 use super::{Partition, World};
 use crate::neighbours::NeighbourList;
+use crate::slot::{coef::Coef, planar, spatial};
 use crate::{DemError, Particles};
 
 /// Everything of a [`World`] that changes as it steps — particles in the world's internal
@@ -17,10 +18,10 @@ pub struct WorldState {
     nl: NeighbourList,
     wall_hist: Vec<[f64; 3]>,
     wall_mask: Vec<u64>,
-    kin2: Vec<[f64; 6]>,
-    kin3: Vec<[f64; 10]>,
+    kin2: Vec<planar::Record>,
+    kin3: Vec<spatial::Record>,
     kin_stale: bool,
-    wall_coef: Vec<[f64; 4]>,
+    wall_coef: Vec<Coef>,
     inv_mass: Vec<f64>,
     inv_inertia: Vec<f64>,
     accel: Vec<[f64; 3]>,
