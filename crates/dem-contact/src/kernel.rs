@@ -32,6 +32,67 @@ pub(crate) struct Kick {
     pub h_pred: f64,
 }
 
+/// What a drift found over its particles: whether the neighbour list must be rebuilt
+/// and whether the state stayed finite.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct DriftCheck {
+    /// Largest squared displacement since the last neighbour build (m²; 0 without a
+    /// drift).
+    pub max_disp2: f64,
+    /// The first particle (by index) whose position or velocity is not finite, or
+    /// [`DriftCheck::ALL_FINITE`]. A plain index, not an `Option`, because the kernels
+    /// carry it through their per-particle loops: an `Option` there measured 8 % more
+    /// instructions in planar mode (a register spilled).
+    first_non_finite: usize,
+}
+
+impl DriftCheck {
+    /// `first_non_finite` when every state is finite.
+    const ALL_FINITE: usize = usize::MAX;
+
+    /// Nothing moved, everything finite.
+    pub const CLEAN: Self = Self {
+        max_disp2: 0.0,
+        first_non_finite: Self::ALL_FINITE,
+    };
+
+    /// A check that found `max_disp2` and the first non-finite particle `non_finite`.
+    pub fn new(max_disp2: f64, non_finite: Option<usize>) -> Self {
+        Self {
+            max_disp2,
+            first_non_finite: non_finite.unwrap_or(Self::ALL_FINITE),
+        }
+    }
+
+    /// The first particle (by index) whose position or velocity is not finite.
+    pub fn non_finite(&self) -> Option<usize> {
+        (self.first_non_finite != Self::ALL_FINITE).then_some(self.first_non_finite)
+    }
+
+    /// Adds particle `i`, displaced `disp2` (m²) since the last build, finite or not.
+    #[inline(always)]
+    pub fn add(&mut self, i: usize, disp2: f64, finite: bool) {
+        if !finite && self.first_non_finite == Self::ALL_FINITE {
+            self.first_non_finite = i;
+        }
+        self.max_disp2 = self.max_disp2.max(disp2);
+    }
+
+    /// The check of two sets of particles together.
+    pub fn merge(self, other: Self) -> Self {
+        Self {
+            max_disp2: self.max_disp2.max(other.max_disp2),
+            first_non_finite: self.first_non_finite.min(other.first_non_finite),
+        }
+    }
+
+    /// Whether stepping must stop here: a state is not finite, or some particle moved
+    /// more than half the skin (`half_skin2` = (skin/2)², m²) since the last build.
+    pub fn stops(&self, half_skin2: f64) -> bool {
+        self.non_finite().is_some() || self.max_disp2 > half_skin2
+    }
+}
+
 /// What every block reads and no block writes during a parallel section (besides the
 /// packed records, see [`Kin`]).
 #[derive(Clone, Copy)]
@@ -269,9 +330,8 @@ pub(crate) fn forces<const D3: bool>(fr: &Frame, b: &mut Block, kin: &mut impl K
 /// [`World::advance`](crate::World::advance) nobody reads them before its last step),
 /// the accelerations (gravity and `f_ext` included) and the kick `v += a h_close`,
 /// `ω += α h_close` (velocity Verlet's closing half kick; 0 for Euler); then, if `next`
-/// is given, the next kick and drift. Returns the largest squared displacement since the
-/// last neighbour build (0 without `next`) and the first particle whose state is not
-/// finite (`usize::MAX` if none).
+/// is given, the next kick and drift, and what that drift found ([`DriftCheck::CLEAN`]
+/// without `next`).
 pub(crate) fn finish<const D3: bool>(
     fr: &Frame,
     b: &mut Block,
@@ -279,7 +339,7 @@ pub(crate) fn finish<const D3: bool>(
     h_close: f64,
     next: Option<Kick>,
     store: bool,
-) -> (f64, usize) {
+) -> DriftCheck {
     // Monomorphised on the kick: a run-time test in the loop measured slower.
     match next {
         Some(k) => finish_k::<D3, true>(fr, b, kin, h_close, k, store),
@@ -303,9 +363,9 @@ fn finish_k<const D3: bool, const KICK: bool>(
     h_close: f64,
     next: Kick,
     store: bool,
-) -> (f64, usize) {
+) -> DriftCheck {
     let stride = fr.walls.len().max(1);
-    let (mut max_d2, mut bad) = (0.0f64, usize::MAX);
+    let mut check = DriftCheck::CLEAN;
     for l in 0..b.pos.len() {
         let i = b.base + l;
         let (mut f, mut t) = take_pair_sums::<D3>(fr, b, l);
@@ -332,10 +392,7 @@ fn finish_k<const D3: bool, const KICK: bool>(
             // ends a call without one keeps them (velocity Verlet's next call opens
             // with them; Euler's does not use them).
             let (d2, ok) = kick_one::<D3>(fr, b, kin, l, next, [acc, alp, v, w]);
-            if !ok && bad == usize::MAX {
-                bad = i;
-            }
-            max_d2 = max_d2.max(d2);
+            check.add(i, d2, ok);
         } else {
             b.accel[l] = acc;
             b.alpha[l] = alp;
@@ -343,7 +400,7 @@ fn finish_k<const D3: bool, const KICK: bool>(
             b.omega[l] = w;
         }
     }
-    (max_d2, bad)
+    check
 }
 
 /// Particle `l`'s pair force and torque (`R Σ n × F_t`), its sums zeroed for the next
@@ -464,17 +521,14 @@ pub(crate) fn kick<const D3: bool>(
     b: &mut Block,
     kin: &mut impl Kin,
     k: Kick,
-) -> (f64, usize) {
-    let (mut max_d2, mut bad) = (0.0f64, usize::MAX);
+) -> DriftCheck {
+    let mut check = DriftCheck::CLEAN;
     for l in 0..b.pos.len() {
         let state = [b.accel[l], b.alpha[l], b.vel[l], b.omega[l]];
         let (d2, ok) = kick_one::<D3>(fr, b, kin, l, k, state);
-        if !ok && bad == usize::MAX {
-            bad = b.base + l;
-        }
-        max_d2 = max_d2.max(d2);
+        check.add(b.base + l, d2, ok);
     }
-    (max_d2, bad)
+    check
 }
 
 /// One particle's kick and drift and its next packed record; returns its squared

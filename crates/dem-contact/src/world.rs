@@ -10,7 +10,7 @@ mod schedule;
 mod settings;
 mod state;
 
-use crate::kernel::{Kick, Records};
+use crate::kernel::{DriftCheck, Kick, Records};
 use crate::law::ContactModel;
 use crate::neighbours::NeighbourList;
 use crate::slot::{coef::Coef, planar, spatial};
@@ -286,11 +286,11 @@ impl World {
 
     /// After a drift: stops if a state is not finite, and rebuilds the neighbour list if
     /// some particle has moved more than half the skin since the last build.
-    fn after_drift(&mut self, (max_d2, bad): (f64, usize), step: u64) -> Result<(), DemError> {
-        if bad != usize::MAX {
-            return Err(self.non_finite(bad, step));
+    fn after_drift(&mut self, check: DriftCheck, step: u64) -> Result<(), DemError> {
+        if let Some(i) = check.non_finite() {
+            return Err(self.non_finite(i, step));
         }
-        if max_d2 > 0.25 * self.nl.skin * self.nl.skin {
+        if check.max_disp2 > 0.25 * self.nl.skin * self.nl.skin {
             self.rebuild();
         }
         Ok(())

@@ -3,7 +3,9 @@
 //! section order.
 
 use super::World;
-use crate::kernel::{self, Block, Frame, Kick, Kin, Own, Private, Records, Shared, Window};
+use crate::kernel::{
+    self, Block, DriftCheck, Frame, Kick, Kin, Own, Private, Records, Shared, Window,
+};
 use crate::slot::{planar, spatial};
 use crate::{Par, Particles};
 use std::sync::Mutex;
@@ -32,7 +34,7 @@ impl Phase {
         }
     }
 
-    fn run<const D3: bool>(self, fr: &Frame, b: &mut Block, kin: &mut impl Kin) -> (f64, usize) {
+    fn run<const D3: bool>(self, fr: &Frame, b: &mut Block, kin: &mut impl Kin) -> DriftCheck {
         match self {
             Phase::Kick(k) => kernel::kick::<D3>(fr, b, kin, k),
             Phase::Forces {
@@ -48,8 +50,8 @@ impl Phase {
 
     /// Whether this section, if it drifts, ends a region: its drift met a non-finite
     /// state or needs a neighbour rebuild.
-    fn stops(&self, (d2, bad): (f64, usize), half_skin2: f64) -> bool {
-        self.drifts() && (bad != usize::MAX || d2 > half_skin2)
+    fn stops(&self, check: DriftCheck, half_skin2: f64) -> bool {
+        self.drifts() && check.stops(half_skin2)
     }
 }
 
@@ -113,12 +115,34 @@ impl Plan {
     }
 }
 
-/// A drift result of one block: largest squared displacement (as bits) and first
-/// non-finite particle.
+/// The [`DriftCheck`] of one block, readable by every thread: the largest squared
+/// displacement as bits, and the first non-finite particle (`usize::MAX`: none).
 #[derive(Debug)]
 struct Slot {
-    max_d2: AtomicU64,
-    bad: AtomicUsize,
+    max_disp2: AtomicU64,
+    non_finite: AtomicUsize,
+}
+
+impl Slot {
+    fn new() -> Self {
+        Slot {
+            max_disp2: AtomicU64::new(0),
+            non_finite: AtomicUsize::new(usize::MAX),
+        }
+    }
+
+    fn store(&self, check: DriftCheck) {
+        let bits = check.max_disp2.to_bits();
+        self.max_disp2.store(bits, Ordering::Relaxed);
+        let first = check.non_finite().unwrap_or(usize::MAX);
+        self.non_finite.store(first, Ordering::Relaxed);
+    }
+
+    fn load(&self) -> DriftCheck {
+        let first = self.non_finite.load(Ordering::Relaxed);
+        let max_disp2 = f64::from_bits(self.max_disp2.load(Ordering::Relaxed));
+        DriftCheck::new(max_disp2, (first != usize::MAX).then_some(first))
+    }
 }
 
 /// One parallel region: consecutive sections of a [`Plan`], each split into the blocks
@@ -174,14 +198,7 @@ impl<'f, 'b> Region<'f, 'b> {
         g0: u64,
         half_skin2: f64,
     ) -> Self {
-        let slots = || {
-            (0..blocks.len())
-                .map(|_| Slot {
-                    max_d2: AtomicU64::new(0),
-                    bad: AtomicUsize::new(usize::MAX),
-                })
-                .collect()
-        };
+        let slots = || (0..blocks.len()).map(|_| Slot::new()).collect();
         Self {
             frame,
             kins,
@@ -215,17 +232,15 @@ impl<'f, 'b> Region<'f, 'b> {
                     return;
                 }
             }
-            let (max_d2, bad) = self.run_block::<D3>(s, t);
-            let slot = &self.slots[s % 2][t];
-            slot.max_d2.store(max_d2.to_bits(), Ordering::Relaxed);
-            slot.bad.store(bad, Ordering::Relaxed);
+            let check = self.run_block::<D3>(s, t);
+            self.slots[s % 2][t].store(check);
             self.done.fetch_add(1, Ordering::Release);
         }
     }
 
     /// Runs block `t` of section `s` on its private window of records (see
     /// [`kernel::finish`] for the result).
-    fn run_block<const D3: bool>(&self, s: usize, t: usize) -> (f64, usize) {
+    fn run_block<const D3: bool>(&self, s: usize, t: usize) -> DriftCheck {
         let phase = self.plan.phase(self.g0 + s as u64);
         let _guard = AbortOnUnwind(&self.abort);
         let mut guard = self.blocks[t]
@@ -269,13 +284,10 @@ impl<'f, 'b> Region<'f, 'b> {
     }
 
     /// The drift result of complete section `s`, over its blocks.
-    fn result(&self, s: usize) -> (f64, usize) {
+    fn result(&self, s: usize) -> DriftCheck {
         self.slots[s % 2]
             .iter()
-            .fold((0.0f64, usize::MAX), |(d2, bad), x| {
-                let d = f64::from_bits(x.max_d2.load(Ordering::Relaxed));
-                (d2.max(d), bad.min(x.bad.load(Ordering::Relaxed)))
-            })
+            .fold(DriftCheck::CLEAN, |all, x| all.merge(x.load()))
     }
 
     /// Whether the region ends after complete section `s`: its drift met a non-finite
@@ -286,7 +298,7 @@ impl<'f, 'b> Region<'f, 'b> {
     }
 
     /// Sections run and the last one's drift result, once every thread has returned.
-    fn outcome(&self) -> (u64, (f64, usize)) {
+    fn outcome(&self) -> (u64, DriftCheck) {
         let ran = self.stop_at.load(Ordering::Relaxed).min(self.sections);
         (ran as u64, self.result(ran - 1))
     }
@@ -376,9 +388,9 @@ fn run_alone<const D3: bool>(
     mut whole: Block,
     mut bufs: Buffers,
     span: Span,
-) -> (u64, (f64, usize)) {
+) -> (u64, DriftCheck) {
     let sections = span.plan.sections() - span.g0;
-    let (mut ran, mut last) = (0, (0.0, usize::MAX));
+    let (mut ran, mut last) = (0, DriftCheck::CLEAN);
     while ran < sections {
         let phase = span.plan.phase(span.g0 + ran);
         last = phase.run::<D3>(fr, &mut whole, &mut bufs.own(ran));
@@ -398,7 +410,7 @@ fn run_shared<const D3: bool>(
     cuts: Cuts,
     kins: [Shared; 2],
     span: Span,
-) -> (u64, (f64, usize)) {
+) -> (u64, DriftCheck) {
     let threads = cuts.bounds.len() - 1;
     let mut blocks = Vec::with_capacity(threads);
     let mut rest = whole;
@@ -440,7 +452,7 @@ impl World {
         par: Par,
         plan: Plan,
         g0: u64,
-    ) -> (u64, (f64, usize)) {
+    ) -> (u64, DriftCheck) {
         let threads = match par {
             Par::Seq => 1,
             Par::Rayon => rayon::current_num_threads().max(1),
