@@ -67,39 +67,27 @@ impl NeighbourList {
     /// holds old index `order[k]`), which the caller applies to its own per-particle data
     /// *before* this returns — here through `permute`.
     pub fn rebuild<const D3: bool>(&mut self, p: &mut Particles, mut permute: impl FnMut(&[u32])) {
-        let n = p.len();
         let carried = self.carry::<D3>(p);
-        let r_max = p.radius.iter().copied().fold(0.0, f64::max);
-        let cell = 2.0 * r_max + self.skin;
-        let dims_k = if D3 { 3 } else { 2 };
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for x in &p.pos {
-            for k in 0..dims_k {
-                lo[k] = lo[k].min(x[k]);
-                hi[k] = hi[k].max(x[k]);
-            }
-        }
-        let mut dims = [1usize; 3];
-        for k in 0..dims_k {
-            // Capped so that a particle flung far away cannot exhaust memory; cells then
-            // just hold more particles.
-            dims[k] = (((hi[k] - lo[k]) / cell).floor() as usize + 1).clamp(1, 4096);
-        }
-        let cell_index = |x: &[f64; 3]| -> usize {
-            let mut c = [0usize; 3];
-            for k in 0..dims_k {
-                c[k] = (((x[k] - lo[k]) / cell) as usize).min(dims[k] - 1);
-            }
-            (c[2] * dims[1] + c[1]) * dims[0] + c[0]
-        };
-        let n_cells = dims[0] * dims[1] * dims[2];
-        // Counting sort by cell.
+        let grid = Grid::new::<D3>(p, self.skin);
+        let order = self.sort_by_cell::<D3>(p, &grid);
+        p.permute(&order);
+        permute(&order);
+        self.find_pairs::<D3>(p, &grid);
+        self.restore_history::<D3>(p, &carried);
+        self.pos_at_build.clear();
+        self.pos_at_build.extend_from_slice(&p.pos);
+        self.builds += 1;
+    }
+
+    /// The permutation that sorts the particles by cell (counting sort), with
+    /// `cell_start` the first sorted particle of each cell.
+    fn sort_by_cell<const D3: bool>(&mut self, p: &Particles, grid: &Grid) -> Vec<u32> {
+        let n_cells = grid.dims[0] * grid.dims[1] * grid.dims[2];
         self.cell_start.clear();
         self.cell_start.resize(n_cells + 1, 0);
         self.cell_of.clear();
         self.cell_of
-            .extend(p.pos.iter().map(|x| cell_index(x) as u32));
+            .extend(p.pos.iter().map(|x| grid.cell_index::<D3>(x) as u32));
         for &c in &self.cell_of {
             self.cell_start[c as usize + 1] += 1;
         }
@@ -107,20 +95,25 @@ impl NeighbourList {
             self.cell_start[c + 1] += self.cell_start[c];
         }
         let mut fill = self.cell_start.clone();
-        let mut order = vec![0u32; n];
+        let mut order = vec![0u32; p.len()];
         for (i, &c) in self.cell_of.iter().enumerate() {
             order[fill[c as usize] as usize] = i as u32;
             fill[c as usize] += 1;
         }
-        p.permute(&order);
-        permute(&order);
-        // Pairs within reach, each once (j > i), in memory order.
+        order
+    }
+
+    /// Pairs within reach (radii plus skin), each once (j > i), in memory order, from
+    /// the particles sorted by cell.
+    fn find_pairs<const D3: bool>(&mut self, p: &Particles, grid: &Grid) {
         self.pairs.clear();
-        let (nx, ny, nz) = (dims[0] as i64, dims[1] as i64, dims[2] as i64);
-        for i in 0..n {
-            let xi = p.pos[i];
-            let ri = p.radius[i];
-            let c = cell_index(&xi) as i64;
+        let (nx, ny, nz) = (
+            grid.dims[0] as i64,
+            grid.dims[1] as i64,
+            grid.dims[2] as i64,
+        );
+        for i in 0..p.len() {
+            let c = grid.cell_index::<D3>(&p.pos[i]) as i64;
             let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
             for dz in if D3 { -1..=1 } else { 0..=0 } {
                 let z = cz + dz;
@@ -138,23 +131,34 @@ impl NeighbourList {
                     // Cells x0..=x1 of one row are contiguous in memory.
                     let a = self.cell_start[(row + x0) as usize] as usize;
                     let b = self.cell_start[(row + x1 + 1) as usize] as usize;
-                    for j in a.max(i + 1)..b {
-                        let xj = p.pos[j];
-                        let reach = ri + p.radius[j] + self.skin;
-                        let mut d2 = 0.0;
-                        for k in 0..dims_k {
-                            let d = xj[k] - xi[k];
-                            d2 += d * d;
-                        }
-                        if d2 < reach * reach {
-                            self.pairs.push([i as u32, j as u32]);
-                        }
-                    }
+                    self.pairs_in::<D3>(p, i, a.max(i + 1)..b);
                 }
             }
         }
         self.pairs.sort_unstable();
-        // History of surviving contacts.
+    }
+
+    /// Adds the pairs of `i` with the particles `js` that are within reach.
+    fn pairs_in<const D3: bool>(&mut self, p: &Particles, i: usize, js: std::ops::Range<usize>) {
+        let dims_k = if D3 { 3 } else { 2 };
+        let (xi, ri) = (p.pos[i], p.radius[i]);
+        for j in js {
+            let xj = p.pos[j];
+            let reach = ri + p.radius[j] + self.skin;
+            let mut d2 = 0.0;
+            for k in 0..dims_k {
+                let d = xj[k] - xi[k];
+                d2 += d * d;
+            }
+            if d2 < reach * reach {
+                self.pairs.push([i as u32, j as u32]);
+            }
+        }
+    }
+
+    /// The history of the contacts that survive the rebuild (`carried` by
+    /// [`NeighbourList::carry`]), zero for new pairs.
+    fn restore_history<const D3: bool>(&mut self, p: &Particles, carried: &[Carried]) {
         self.hist.clear();
         self.hist.extend(self.pairs.iter().map(|&[i, j]| {
             let (k, s) = key(p.id[i as usize], p.id[j as usize]);
@@ -167,8 +171,47 @@ impl NeighbourList {
                 Err(_) => [0.0; 3],
             }
         }));
-        self.pos_at_build.clear();
-        self.pos_at_build.extend_from_slice(&p.pos);
-        self.builds += 1;
+    }
+}
+
+/// The cells of a build: cubes of side `cell` (the largest reach) over the bounding
+/// box of the particles, from corner `lo`, `dims` cells along each axis (1 along z in
+/// planar mode).
+struct Grid {
+    lo: [f64; 3],
+    cell: f64,
+    dims: [usize; 3],
+}
+
+impl Grid {
+    fn new<const D3: bool>(p: &Particles, skin: f64) -> Self {
+        let r_max = p.radius.iter().copied().fold(0.0, f64::max);
+        let cell = 2.0 * r_max + skin;
+        let dims_k = if D3 { 3 } else { 2 };
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for x in &p.pos {
+            for k in 0..dims_k {
+                lo[k] = lo[k].min(x[k]);
+                hi[k] = hi[k].max(x[k]);
+            }
+        }
+        let mut dims = [1usize; 3];
+        for k in 0..dims_k {
+            // Capped so that a particle flung far away cannot exhaust memory; cells then
+            // just hold more particles.
+            dims[k] = (((hi[k] - lo[k]) / cell).floor() as usize + 1).clamp(1, 4096);
+        }
+        Self { lo, cell, dims }
+    }
+
+    /// The cell holding position `x`.
+    fn cell_index<const D3: bool>(&self, x: &[f64; 3]) -> usize {
+        let dims_k = if D3 { 3 } else { 2 };
+        let mut c = [0usize; 3];
+        for k in 0..dims_k {
+            c[k] = (((x[k] - self.lo[k]) / self.cell) as usize).min(self.dims[k] - 1);
+        }
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
     }
 }
