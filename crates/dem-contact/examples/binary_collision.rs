@@ -8,7 +8,12 @@
 //! prints one JSON object with `restitution`, `contact_time`, `max_overlap`,
 //! `tangential_restitution` (and the analytic values for the linear law).
 
-use dem_contact::collision::{Impact, linear_analytic};
+// The validation harness lives with the tests; this example uses part of it.
+#[allow(dead_code)]
+#[path = "../tests/support/collision.rs"]
+mod collision;
+
+use collision::{Impact, linear_analytic};
 use dem_contact::{ContactLaw, HertzMindlin, Integrator, LinearSpringDashpot};
 
 fn main() {

@@ -9,7 +9,12 @@
 //! slip. Rigid-body sliding (psi1 >= 3.5): omega' R = 2.5 mu (1 + e) v_n and
 //! v_t' = v_t - mu (1 + e) v_n.
 
-use dem_contact::collision::Impact;
+// The validation harness lives with the tests; this example uses part of it.
+#[allow(dead_code)]
+#[path = "../tests/support/collision.rs"]
+mod collision;
+
+use collision::Impact;
 use dem_contact::{ContactLaw, LinearSpringDashpot};
 
 fn main() {

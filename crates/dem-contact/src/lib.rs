@@ -33,7 +33,6 @@
 //! motion, rotation about z only, 2D arithmetic.
 
 pub mod bed;
-pub mod collision;
 mod kernel;
 mod law;
 mod neighbours;

@@ -2,10 +2,12 @@
 //! e in [0.05, 1], k_n in [1e3, 1e8] N/m, impact speed 0.01-10 m/s, particle-particle and
 //! particle-wall.
 
-use dem_contact::collision::{Impact, hertz_analytic, linear_analytic};
 use dem_contact::{ContactLaw, HertzMindlin, Integrator, LinearSpringDashpot};
 use proptest::prelude::*;
 use std::f64::consts::PI;
+
+mod support;
+use support::collision::{Impact, hertz_analytic, linear_analytic};
 
 const R: f64 = 0.002;
 const RHO: f64 = 2700.0;

@@ -9,8 +9,10 @@
 //! and, with k_t/k_n = 2/7 (tangential and normal periods equal), the contact-point slip
 //! reverses: psi2 = -psi1.
 
-use dem_contact::collision::{Impact, ImpactReport};
 use dem_contact::{ContactLaw, LinearSpringDashpot};
+
+mod support;
+use support::collision::{Impact, ImpactReport};
 
 fn impact(e: f64, angle_deg: f64, tangential_damping: bool) -> ImpactReport {
     let mut law = LinearSpringDashpot::new(1.28e5, e, 0.3);

@@ -1,7 +1,10 @@
-//! One binary impact, run through [`World`] itself, measured as a calibration case:
-//! restitution, contact duration, maximum overlap, tangential behaviour.
+//! The validation harness of the tests and the collision examples: one binary impact,
+//! run through `World` itself, measured as a calibration case (restitution, contact
+//! duration, maximum overlap, tangential behaviour), and the analytic solutions it is
+//! checked against. Shared as a file: tests use it as `mod support;`, examples include
+//! it with `#[path = "../tests/support/collision.rs"]`.
 
-use crate::{
+use dem_contact::{
     ContactLaw, DemError, Dimension, Integrator, Par, Particles, Wall, World, WorldSettings,
 };
 
@@ -70,9 +73,51 @@ impl Impact {
 
     /// Runs the impact with no gravity until the bodies separate.
     pub fn run(&self) -> Result<ImpactReport, DemError> {
+        let mut world = self.world()?;
+        let dt = world.dt();
+        let (vn0, slip0, _, _) = self.relative(&world);
+        let mut max_overlap = 0.0f64;
+        let mut prev = self.overlap(&world);
+        let mut t_start = None;
+        let t_limit = 100.0 * world.collision_time().max(dt);
+        let mut t = 0.0;
+        while t <= t_limit {
+            world.step(Par::Seq)?;
+            t += dt;
+            let o = self.overlap(&world);
+            // Contact starts and ends at the overlap's zero crossings, linearly
+            // interpolated within the step.
+            if t_start.is_none() && o > 0.0 {
+                t_start = Some(t - dt * o / (o - prev).max(f64::MIN_POSITIVE));
+            }
+            max_overlap = max_overlap.max(o);
+            if let (Some(t0), true) = (t_start, o <= 0.0) {
+                let t_end = t - dt * o / (o - prev);
+                let (vn1, slip1, vt1, spin1) = self.relative(&world);
+                return Ok(ImpactReport {
+                    restitution: -vn1 / vn0,
+                    contact_time: t_end - t0,
+                    max_overlap,
+                    tangential_restitution: slip1 / slip0,
+                    tangential_velocity: vt1,
+                    spin_speed: spin1,
+                    dt,
+                });
+            }
+            prev = o;
+        }
+        Err(DemError::Parameter {
+            field: "impact duration",
+            value: t,
+            allowed: "a collision that ends within 100 collision times",
+        })
+    }
+
+    /// The world just before contact: body 1 (id 0) above body 2 or the wall at y = 0,
+    /// approaching along −y, with the tangential component along x.
+    fn world(&self) -> Result<World, DemError> {
         let r = self.radius;
         let th = self.angle_deg.to_radians();
-        // Normal along -y (towards the wall at y = 0, or towards sphere 2 below).
         let (v_n, v_t) = (self.speed * th.cos(), self.speed * th.sin());
         let mut p = Particles::default();
         let walls = if self.wall {
@@ -89,78 +134,47 @@ impl Impact {
         let mut world = World::try_new(p, walls, settings)?;
         let dt = world.suggested_dt(self.steps_per_collision);
         world.set_dt(dt)?;
-        let first = |w: &World| w.particles().id.iter().position(|&id| id == 0).unwrap_or(0);
-        {
-            let i = first(&world);
-            let scale = if self.wall { 1.0 } else { 0.5 };
-            for (k, v) in world.velocities_mut().iter_mut().enumerate() {
-                let sign = if k == i { 1.0 } else { -1.0 };
-                *v = [sign * scale * v_t, -sign * scale * v_n, 0.0];
-            }
+        let i = first(&world);
+        let scale = if self.wall { 1.0 } else { 0.5 };
+        for (k, v) in world.velocities_mut().iter_mut().enumerate() {
+            let sign = if k == i { 1.0 } else { -1.0 };
+            *v = [sign * scale * v_t, -sign * scale * v_n, 0.0];
         }
-        let overlap = |w: &World| -> f64 {
-            let p = w.particles();
-            if self.wall {
-                r - p.pos[0][1]
-            } else {
-                let d: f64 = (0..3).map(|k| (p.pos[0][k] - p.pos[1][k]).powi(2)).sum();
-                2.0 * r - d.sqrt()
-            }
-        };
-        // Relative normal (y) and contact-point tangential (x) velocity of body 1.
-        let rel = |w: &World| -> (f64, f64, f64, f64) {
-            let p = w.particles();
-            let i = first(w);
-            let (v1, w1) = (p.vel[i], p.omega[i]);
-            let (v2, w2) = if self.wall {
-                ([0.0; 3], [0.0; 3])
-            } else {
-                (p.vel[1 - i], p.omega[1 - i])
-            };
-            // Contact point below body 1 (normal n = -y): slip_x = v_x + (ω × R n)_x
-            // = v_x + R ω_z (for n = -y), body 2 touches from above.
-            let slip = (v1[0] - v2[0]) + r * w1[2] + if self.wall { 0.0 } else { r * w2[2] };
-            (v1[1] - v2[1], slip, v1[0], r * w1[2])
-        };
-        let (vn0, slip0, _, _) = rel(&world);
-        let mut max_overlap = 0.0f64;
-        let mut prev = overlap(&world);
-        let mut t_start = 0.0;
-        let mut started = false;
-        let t_limit = 100.0 * world.collision_time().max(dt);
-        let mut t = 0.0;
-        loop {
-            world.step(Par::Seq)?;
-            t += dt;
-            let o = overlap(&world);
-            if !started && o > 0.0 {
-                started = true;
-                t_start = t - dt * o / (o - prev).max(f64::MIN_POSITIVE);
-            }
-            max_overlap = max_overlap.max(o);
-            if started && o <= 0.0 {
-                let t_end = t - dt * o / (o - prev);
-                let (vn1, slip1, vt1, spin1) = rel(&world);
-                return Ok(ImpactReport {
-                    restitution: -vn1 / vn0,
-                    contact_time: t_end - t_start,
-                    max_overlap,
-                    tangential_restitution: slip1 / slip0,
-                    tangential_velocity: vt1,
-                    spin_speed: spin1,
-                    dt,
-                });
-            }
-            prev = o;
-            if t > t_limit {
-                return Err(DemError::Parameter {
-                    field: "impact duration",
-                    value: t,
-                    allowed: "a collision that ends within 100 collision times",
-                });
-            }
+        Ok(world)
+    }
+
+    /// Overlap of the bodies (m; negative apart).
+    fn overlap(&self, w: &World) -> f64 {
+        let (p, r) = (w.particles(), self.radius);
+        if self.wall {
+            r - p.pos[0][1]
+        } else {
+            let d: f64 = (0..3).map(|k| (p.pos[0][k] - p.pos[1][k]).powi(2)).sum();
+            2.0 * r - d.sqrt()
         }
     }
+
+    /// Body 1's relative normal (y) velocity, contact-point slip (x), tangential centre
+    /// velocity and spin speed `R ω_z` (m/s).
+    fn relative(&self, w: &World) -> (f64, f64, f64, f64) {
+        let (p, r) = (w.particles(), self.radius);
+        let i = first(w);
+        let (v1, w1) = (p.vel[i], p.omega[i]);
+        let (v2, w2) = if self.wall {
+            ([0.0; 3], [0.0; 3])
+        } else {
+            (p.vel[1 - i], p.omega[1 - i])
+        };
+        // Contact point below body 1 (normal n = -y): slip_x = v_x + (ω × R n)_x
+        // = v_x + R ω_z (for n = -y), body 2 touches from above.
+        let slip = (v1[0] - v2[0]) + r * w1[2] + if self.wall { 0.0 } else { r * w2[2] };
+        (v1[1] - v2[1], slip, v1[0], r * w1[2])
+    }
+}
+
+/// The index of body 1 (id 0) in the world's order.
+fn first(w: &World) -> usize {
+    w.particles().id.iter().position(|&id| id == 0).unwrap_or(0)
 }
 
 /// Analytic linear spring–dashpot collision (`m* x'' + c x' + k x = 0`, `x(0) = 0`,
@@ -168,7 +182,7 @@ impl Impact {
 /// `ω_d = ω₀ √(1 − ζ²)`; the maximum is at `tan(ω_d t) = ω_d/(ζ ω₀)`.
 #[must_use]
 pub fn linear_analytic(k_n: f64, e: f64, m_eff: f64, v: f64) -> (f64, f64) {
-    let zeta = crate::damping_ratio(e);
+    let zeta = dem_contact::damping_ratio(e);
     let w0 = (k_n / m_eff).sqrt();
     let wd = w0 * (1.0 - zeta * zeta).sqrt();
     let t_max = if zeta > 0.0 {
