@@ -145,7 +145,8 @@ fn check(field: &'static str, value: f64, ok: bool, allowed: &'static str) -> Re
     }
 }
 
-/// Damping ratio of the linear spring–dashpot for restitution `e`.
+/// Damping ratio `ζ = −ln e / √(π² + ln² e)` of the linear spring–dashpot for
+/// restitution `e` in (0, 1] (NaN outside; [`ContactLaw::prepare`] refuses such an `e`).
 #[must_use]
 pub fn damping_ratio(e: f64) -> f64 {
     let l = e.ln();

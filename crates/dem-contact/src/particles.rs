@@ -73,7 +73,10 @@ impl Particles {
         Ok(index)
     }
 
-    /// Moment of inertia of particle `i`, `I = 2/5 m R²` (solid sphere).
+    /// Moment of inertia of particle `i`, `I = 2/5 m R²` (solid sphere, kg m²).
+    ///
+    /// # Panics
+    /// If `i` is not below [`Particles::len`].
     #[must_use]
     pub fn inertia(&self, i: usize) -> f64 {
         0.4 * self.mass[i] * self.radius[i] * self.radius[i]

@@ -67,9 +67,10 @@ pub struct World {
 const MAX_WALLS: usize = 64;
 
 impl World {
-    /// Checks the settings and particles (none may start more than 10 % of its radius
-    /// inside a wall), builds the neighbour list and computes the initial forces. The
-    /// time step starts at [`World::suggested_dt`]`(20)`.
+    /// Checks the settings and particles (at least one, with arrays of equal length,
+    /// none more than 10 % of its radius inside a wall), builds the neighbour list and
+    /// computes the initial forces. The time step starts at
+    /// [`World::suggested_dt`]`(20)`.
     pub fn try_new(
         p: Particles,
         walls: Vec<Wall>,
@@ -77,6 +78,7 @@ impl World {
     ) -> Result<Self, DemError> {
         let model = settings.law.prepare()?;
         check_settings(&settings)?;
+        check_particles(&p)?;
         let walls = active_walls(walls, settings.dimension)?;
         check_outside_walls(&p, &walls)?;
         let mut world = Self::assemble(p, walls, model, settings);
@@ -175,7 +177,8 @@ impl World {
         self.t_c
     }
 
-    /// `t_c / n`: the collision resolved in `n` steps (20 or more is usual).
+    /// `t_c / n`: the collision resolved in `n` steps (20 or more is usual; `n` below 5
+    /// gives a step that [`World::set_dt`] refuses).
     #[must_use]
     pub fn suggested_dt(&self, n: f64) -> f64 {
         self.t_c / n
@@ -189,16 +192,30 @@ impl World {
         self.t_c / 5.0
     }
 
-    /// Sets the time step, refusing one above [`World::max_dt`].
+    /// Sets the time step (s), refusing one that is not finite and positive, or above
+    /// [`World::max_dt`].
     pub fn set_dt(&mut self, dt: f64) -> Result<(), DemError> {
-        if !(dt.is_finite() && dt > 0.0 && dt <= self.max_dt()) {
+        self.check_dt(dt)?;
+        self.dt = dt;
+        Ok(())
+    }
+
+    /// Refuses a time step that is not finite and positive, or above the limit.
+    fn check_dt(&self, dt: f64) -> Result<(), DemError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(DemError::Parameter {
+                field: "dt",
+                value: dt,
+                allowed: "finite and > 0 s",
+            });
+        }
+        if dt > self.max_dt() {
             return Err(DemError::TimeStep {
                 dt,
                 limit: self.max_dt(),
                 t_c: self.t_c,
             });
         }
-        self.dt = dt;
         Ok(())
     }
 
@@ -443,6 +460,38 @@ fn check_settings(settings: &WorldSettings) -> Result<(), DemError> {
                 field: ["gravity.x", "gravity.y", "gravity.z"][k],
                 value: *g,
                 allowed: "finite",
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Refuses an empty set of particles (it has no collision time, so no time step) and
+/// one whose per-particle arrays differ in length (they are public fields).
+fn check_particles(p: &Particles) -> Result<(), DemError> {
+    if p.is_empty() {
+        return Err(DemError::Parameter {
+            field: "particles",
+            value: 0.0,
+            allowed: "at least one particle",
+        });
+    }
+    let lengths = [
+        ("particles.id", p.id.len()),
+        ("particles.vel", p.vel.len()),
+        ("particles.omega", p.omega.len()),
+        ("particles.radius", p.radius.len()),
+        ("particles.mass", p.mass.len()),
+        ("particles.f_ext", p.f_ext.len()),
+        ("particles.f_contact", p.f_contact.len()),
+        ("particles.torque", p.torque.len()),
+    ];
+    for (field, len) in lengths {
+        if len != p.len() {
+            return Err(DemError::Parameter {
+                field,
+                value: len as f64,
+                allowed: "one entry per particle (the length of particles.pos)",
             });
         }
     }

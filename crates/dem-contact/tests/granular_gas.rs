@@ -348,3 +348,62 @@ fn invalid_input_is_refused_with_the_field_named() {
     assert!(err.to_string().contains(&format!("{limit}")), "{err}");
     assert!(w.set_dt(limit).is_ok());
 }
+
+/// A world of one sphere in the seed's box.
+fn one_sphere() -> (Particles, Vec<Wall>, WorldSettings) {
+    let mut p = Particles::default();
+    p.push([0.01, 0.01, 0.002], 0.002, 2700.0).unwrap();
+    let s = WorldSettings::new(ContactLaw::seed(), Dimension::Planar);
+    (p, Wall::boxed([0.0; 3], [0.15, 0.9, 0.004]), s)
+}
+
+#[test]
+fn a_world_without_particles_is_refused() {
+    let (_, walls, s) = one_sphere();
+    let err = World::try_new(Particles::default(), walls, s).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        matches!(
+            err,
+            DemError::Parameter {
+                field: "particles",
+                ..
+            }
+        ),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("particles = 0") && msg.contains("at least one particle"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn particle_arrays_of_unequal_length_are_refused() {
+    let (mut p, walls, s) = one_sphere();
+    p.vel.push([0.0; 3]);
+    let msg = World::try_new(p, walls, s).unwrap_err().to_string();
+    assert!(
+        msg.contains("particles.vel = 2") && msg.contains("one entry per particle"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_non_finite_or_non_positive_time_step_is_refused() {
+    let (p, walls, s) = one_sphere();
+    let mut w = World::try_new(p, walls, s).unwrap();
+    let dt = w.dt();
+    for bad in [0.0, -1e-6, f64::NAN, f64::INFINITY] {
+        let msg = w.set_dt(bad).unwrap_err().to_string();
+        assert!(
+            msg.contains(&format!("dt = {bad}")) && msg.contains("finite and > 0 s"),
+            "{msg}"
+        );
+        assert_eq!(
+            w.dt().to_bits(),
+            dt.to_bits(),
+            "a refused step leaves dt as it was"
+        );
+    }
+}

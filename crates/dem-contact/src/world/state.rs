@@ -114,13 +114,6 @@ impl World {
                 allowed: "a state of a world with the same particles and walls",
             });
         }
-        if !(state.dt > 0.0 && state.dt <= self.max_dt()) {
-            return Err(DemError::TimeStep {
-                dt: state.dt,
-                limit: self.max_dt(),
-                t_c: self.t_c,
-            });
-        }
-        Ok(())
+        self.check_dt(state.dt)
     }
 }
