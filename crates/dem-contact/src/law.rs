@@ -64,7 +64,8 @@ fn yes() -> bool {
 }
 
 impl LinearSpringDashpot {
-    /// The seed's Table 2 law with the defaults above.
+    /// The law with stiffness `k_n` (N/m), restitution `restitution` and friction
+    /// `friction`, and the defaults above (`k_t/k_n` = 2/7, tangential dashpot on).
     #[must_use]
     pub fn new(k_n: f64, restitution: f64, friction: f64) -> Self {
         Self {
@@ -154,7 +155,10 @@ pub fn damping_ratio(e: f64) -> f64 {
 }
 
 impl ContactLaw {
-    /// The seed's law: linear, `k_n` = 1.28e5 N/m, e = 0.9, μ = 0.3.
+    /// The seed paper's law (Ku, Li & Løvås 2013): linear spring–dashpot with Coulomb
+    /// slider, restitution e = 0.9 and friction μ = 0.3 (their Table 2) and
+    /// `k_n` = 1.28e5 N/m (their base stiffness, Table 5); `k_t/k_n` = 2/7 and the
+    /// tangential dashpot on (see [`LinearSpringDashpot`]).
     #[must_use]
     pub fn seed() -> Self {
         ContactLaw::Linear(LinearSpringDashpot::new(1.28e5, 0.9, 0.3))

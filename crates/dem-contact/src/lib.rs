@@ -1,10 +1,19 @@
-//! Soft-sphere discrete element method (the seed's §2.1, eqs. 1–2, Fig. 1; Cundall &
-//! Strack 1979; Tsuji et al. 1992).
+//! Soft-sphere discrete element method (DEM) for the particle phase of a CFD–DEM
+//! fluidized bed, usable alone for granular flows: spheres, walls, contact laws, a
+//! neighbour list and the time integrators (the seed paper, Ku, Li & Løvås 2013, §2.1,
+//! eqs. 1–2, Fig. 1; Cundall & Strack 1979; Tsuji et al. 1992).
 //!
 //! Each particle obeys `m dv/dt = f_c + f_ext + m g` (eq. 1) and `I dω/dt = T`
 //! (eq. 2, `I = 2/5 m R²`), where `f_c` and `T` come from overlapping neighbours and
 //! walls through a [`ContactLaw`] and `f_ext` is a per-particle force held over sub-steps
 //! (the gas drag, in CFD–DEM).
+//!
+//! Main types: [`Particles`] (the spheres, structure of arrays), [`Wall`] (fixed planes),
+//! [`ContactLaw`] (a law as written in a scene file; [`ContactLaw::seed`] is the seed
+//! paper's) prepared into a [`ContactModel`], [`WorldSettings`] ([`Dimension`],
+//! [`Integrator`], gravity, skin), and [`World`], which owns them all and advances them
+//! ([`World::step`], [`World::advance`]; [`World::state`] for checkpoints). [`bed`]
+//! prepares and measures the seed's packed bed. Errors are [`DemError`]s.
 //!
 //! ```
 //! use dem_contact::{ContactLaw, Dimension, Integrator, Particles, Wall, World, WorldSettings};
@@ -21,6 +30,22 @@
 //! assert!(world.particles().pos[0][1] < 0.01); // it fell
 //! # Ok::<(), dem_contact::DemError>(())
 //! ```
+//!
+//! # Adding a contact law
+//! 1. In `law.rs`, add a parameter struct and a [`ContactLaw`] variant for it (the
+//!    scene-file form, serde-tagged by `law`), validate it in [`ContactLaw::prepare`],
+//!    and add the [`ContactModel`] variant `prepare` returns.
+//! 2. Give the new model its arms in `ContactModel`'s methods: `pair_coefficients`
+//!    (the four per-contact constants, slots `K_N, C_N, K_T, C_T` of `slot::coef`,
+//!    computed once per neighbour build from `m*` and `R*`), `respond` (normal force,
+//!    tangential stiffness and damping, friction at overlap `δ` and rate `δ'`: the one
+//!    place the force kernels dispatch on the law, called from `kernel/contact.rs` for
+//!    pairs and walls alike), [`ContactModel::normal_energy`] and
+//!    [`ContactModel::collision_time`] (which sets the time step).
+//! 3. Tests: a binary impact against the law's analytic solution in
+//!    `tests/collisions.rs` (through `tests/support/collision.rs`), the law in the
+//!    dissipation property test of `tests/granular_gas.rs`, and a new variant in
+//!    `tests/golden.rs` (a new pinned hash; the existing ones must not change).
 //!
 //! Design (see `docs/dem-contact.md`): particles are arrays of `[f64; 3]`; the neighbour
 //! list is a linked-cell Verlet list with a skin, rebuilt only when a particle has moved
