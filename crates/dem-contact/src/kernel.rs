@@ -14,70 +14,14 @@
 // which particle each access belongs to.
 #![allow(clippy::needless_range_loop)]
 
+mod contact;
+mod records;
+
 use crate::Wall;
 use crate::law::ContactModel;
-use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
-
-/// Packed per-particle contact records (see `World`), shared by the blocks of a
-/// section: each block writes its own particles' records of the next section while all
-/// read this section's, in another buffer, so reads and writes of one buffer never
-/// overlap (the section protocol of `World::region` orders them). Relaxed atomics only
-/// make that sharing expressible without `unsafe`; on x86-64 each is a plain move.
-#[derive(Debug, Default)]
-pub(crate) struct Records<const R: usize>(Vec<[AtomicU64; R]>);
-
-impl<const R: usize> Records<R> {
-    pub fn as_slice(&self) -> &[[AtomicU64; R]] {
-        &self.0
-    }
-
-    pub fn as_mut_slice(&mut self) -> &mut [[AtomicU64; R]] {
-        &mut self.0
-    }
-
-    fn get(&self, i: usize) -> [f64; R] {
-        shared_get(&self.0[i])
-    }
-
-    pub fn len(&self) -> usize {
-        self.0.len()
-    }
-
-    pub fn resize(&mut self, n: usize) {
-        self.0
-            .resize_with(n, || std::array::from_fn(|_| AtomicU64::new(0)));
-    }
-
-    pub fn to_vec(&self) -> Vec<[f64; R]> {
-        (0..self.len()).map(|i| self.get(i)).collect()
-    }
-
-    /// New record `k` is old record `order[k]`.
-    pub fn permute(&mut self, order: &[u32]) {
-        let old = std::mem::take(self);
-        self.0.extend(
-            order
-                .iter()
-                .map(|&o| old.get(o as usize).map(|x| AtomicU64::new(x.to_bits()))),
-        );
-    }
-}
-
-impl<const R: usize> From<Vec<[f64; R]>> for Records<R> {
-    fn from(v: Vec<[f64; R]>) -> Self {
-        Records(
-            v.into_iter()
-                .map(|r| r.map(|x| AtomicU64::new(x.to_bits())))
-                .collect(),
-        )
-    }
-}
-
-impl<const R: usize> Clone for Records<R> {
-    fn clone(&self) -> Self {
-        self.to_vec().into()
-    }
-}
+use crate::slot::{PLANAR_SLIP, PLANAR_TORQUE, coef::Coef, planar, spatial};
+use contact::{contact2, contact3};
+pub(crate) use records::{Kin, Own, Private, Records, Shared, Window};
 
 /// `v += a h_v`, `ω += α h_v`, then `x += v h_x`; the packed record gets the predicted
 /// velocity `v + a h_pred` (velocity Verlet: `h_pred = Δt/2`; Euler: 0).
@@ -88,189 +32,64 @@ pub(crate) struct Kick {
     pub h_pred: f64,
 }
 
-/// Access to the packed records of a section: this section's (`get`) and the next
-/// one's (`set`).
-pub(crate) trait Kin {
-    fn get2(&mut self, i: usize) -> [f64; 6];
-    fn get3(&mut self, i: usize) -> [f64; 10];
-    fn set2(&mut self, i: usize, v: [f64; 6]);
-    fn set3(&mut self, i: usize, v: [f64; 10]);
+/// What a drift found over its particles: whether the neighbour list must be rebuilt
+/// and whether the state stayed finite.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct DriftCheck {
+    /// Largest squared displacement since the last neighbour build (m²; 0 without a
+    /// drift).
+    pub max_disp2: f64,
+    /// The first particle (by index) whose position or velocity is not finite, or
+    /// [`DriftCheck::ALL_FINITE`]. A plain index, not an `Option`, because the kernels
+    /// carry it through their per-particle loops: an `Option` there measured 8 % more
+    /// instructions in planar mode (a register spilled).
+    first_non_finite: usize,
 }
 
-/// The calling thread alone: exclusive access, so plain loads and stores that the
-/// compiler may combine (relaxed atomics measured 4 % slower on one thread).
-pub(crate) struct Own<'a> {
-    pub cur2: &'a mut [[AtomicU64; 6]],
-    pub cur3: &'a mut [[AtomicU64; 10]],
-    pub next2: &'a mut [[AtomicU64; 6]],
-    pub next3: &'a mut [[AtomicU64; 10]],
-}
+impl DriftCheck {
+    /// `first_non_finite` when every state is finite.
+    const ALL_FINITE: usize = usize::MAX;
 
-/// Shared by the threads of a region: relaxed atomic loads and stores.
-#[derive(Clone, Copy)]
-pub(crate) struct Shared<'a> {
-    pub cur2: &'a [[AtomicU64; 6]],
-    pub cur3: &'a [[AtomicU64; 10]],
-    pub next2: &'a [[AtomicU64; 6]],
-    pub next3: &'a [[AtomicU64; 10]],
-}
+    /// Nothing moved, everything finite.
+    pub const CLEAN: Self = Self {
+        max_disp2: 0.0,
+        first_non_finite: Self::ALL_FINITE,
+    };
 
-/// A block's private copy of the records it reads, global indices `lo..lo + len`, in
-/// two buffers (this section's and the next one's).
-#[derive(Debug, Clone, Default)]
-pub(crate) struct Window {
-    pub lo: usize,
-    pub hi: usize,
-    /// Own particles below `export.0` or from `export.1` on lie in other blocks'
-    /// windows, so their records also go to the shared buffer.
-    pub export: (usize, usize),
-    pub w2: [Vec<[f64; 6]>; 2],
-    pub w3: [Vec<[f64; 10]>; 2],
-}
-
-/// A block in a region: it reads its private window with plain loads (relaxed atomics
-/// measured 9 % slower) and writes its next records there, and those that other blocks
-/// read also to the shared buffer, from which they copy them.
-pub(crate) struct Private<'a> {
-    pub lo: usize,
-    pub export: (usize, usize),
-    pub cur2: &'a [[f64; 6]],
-    pub cur3: &'a [[f64; 10]],
-    pub next2: &'a mut [[f64; 6]],
-    pub next3: &'a mut [[f64; 10]],
-    pub shared: Shared<'a>,
-}
-
-impl Window {
-    /// Writes the own records of buffer `p` (particles `own`) to `to`.
-    pub fn publish(
-        &mut self,
-        p: usize,
-        own: std::ops::Range<usize>,
-        to2: &mut Records<6>,
-        to3: &mut Records<10>,
-    ) {
-        let lo = self.lo;
-        if self.w2[p].is_empty() {
-            for i in own {
-                own_set(&mut to3.0[i], self.w3[p][i - lo]);
-            }
-        } else {
-            for i in own {
-                own_set(&mut to2.0[i], self.w2[p][i - lo]);
-            }
+    /// A check that found `max_disp2` and the first non-finite particle `non_finite`.
+    pub fn new(max_disp2: f64, non_finite: Option<usize>) -> Self {
+        Self {
+            max_disp2,
+            first_non_finite: non_finite.unwrap_or(Self::ALL_FINITE),
         }
     }
 
-    /// Refreshes buffer `p` from the shared records `from` of this section: all of it
-    /// (`all`, at a region's start) or only the halo outside the block's own
-    /// particles `own`.
-    pub fn fill(&mut self, p: usize, from: &Shared, own: std::ops::Range<usize>, all: bool) {
-        let (lo, hi) = (self.lo, self.hi);
-        let (w2, w3) = (&mut self.w2[p], &mut self.w3[p]);
-        let ranges = if all {
-            [lo..hi, hi..hi]
-        } else {
-            [lo..own.start, own.end..hi]
-        };
-        for r in ranges {
-            if w2.is_empty() {
-                for i in r {
-                    w3[i - lo] = shared_get(&from.cur3[i]);
-                }
-            } else {
-                for i in r {
-                    w2[i - lo] = shared_get(&from.cur2[i]);
-                }
-            }
+    /// The first particle (by index) whose position or velocity is not finite.
+    pub fn non_finite(&self) -> Option<usize> {
+        (self.first_non_finite != Self::ALL_FINITE).then_some(self.first_non_finite)
+    }
+
+    /// Adds particle `i`, displaced `disp2` (m²) since the last build, finite or not.
+    #[inline(always)]
+    pub fn add(&mut self, i: usize, disp2: f64, finite: bool) {
+        if !finite && self.first_non_finite == Self::ALL_FINITE {
+            self.first_non_finite = i;
+        }
+        self.max_disp2 = self.max_disp2.max(disp2);
+    }
+
+    /// The check of two sets of particles together.
+    pub fn merge(self, other: Self) -> Self {
+        Self {
+            max_disp2: self.max_disp2.max(other.max_disp2),
+            first_non_finite: self.first_non_finite.min(other.first_non_finite),
         }
     }
-}
 
-impl Kin for Private<'_> {
-    #[inline(always)]
-    fn get2(&mut self, i: usize) -> [f64; 6] {
-        self.cur2[i - self.lo]
-    }
-    #[inline(always)]
-    fn get3(&mut self, i: usize) -> [f64; 10] {
-        self.cur3[i - self.lo]
-    }
-    #[inline(always)]
-    fn set2(&mut self, i: usize, v: [f64; 6]) {
-        self.next2[i - self.lo] = v;
-        if i < self.export.0 || i >= self.export.1 {
-            shared_set(&self.shared.next2[i], v);
-        }
-    }
-    #[inline(always)]
-    fn set3(&mut self, i: usize, v: [f64; 10]) {
-        self.next3[i - self.lo] = v;
-        if i < self.export.0 || i >= self.export.1 {
-            shared_set(&self.shared.next3[i], v);
-        }
-    }
-}
-
-#[inline(always)]
-fn own_get<const R: usize>(r: &mut [AtomicU64; R]) -> [f64; R] {
-    std::array::from_fn(|k| f64::from_bits(*r[k].get_mut()))
-}
-
-#[inline(always)]
-fn own_set<const R: usize>(r: &mut [AtomicU64; R], v: [f64; R]) {
-    for k in 0..R {
-        *r[k].get_mut() = v[k].to_bits();
-    }
-}
-
-#[inline(always)]
-fn shared_get<const R: usize>(r: &[AtomicU64; R]) -> [f64; R] {
-    std::array::from_fn(|k| f64::from_bits(r[k].load(Relaxed)))
-}
-
-#[inline(always)]
-fn shared_set<const R: usize>(r: &[AtomicU64; R], v: [f64; R]) {
-    for k in 0..R {
-        r[k].store(v[k].to_bits(), Relaxed);
-    }
-}
-
-impl Kin for Own<'_> {
-    #[inline(always)]
-    fn get2(&mut self, i: usize) -> [f64; 6] {
-        own_get(&mut self.cur2[i])
-    }
-    #[inline(always)]
-    fn get3(&mut self, i: usize) -> [f64; 10] {
-        own_get(&mut self.cur3[i])
-    }
-    #[inline(always)]
-    fn set2(&mut self, i: usize, v: [f64; 6]) {
-        own_set(&mut self.next2[i], v)
-    }
-    #[inline(always)]
-    fn set3(&mut self, i: usize, v: [f64; 10]) {
-        own_set(&mut self.next3[i], v)
-    }
-}
-
-impl Kin for Shared<'_> {
-    #[inline(always)]
-    fn get2(&mut self, i: usize) -> [f64; 6] {
-        shared_get(&self.cur2[i])
-    }
-    #[inline(always)]
-    fn get3(&mut self, i: usize) -> [f64; 10] {
-        shared_get(&self.cur3[i])
-    }
-    #[inline(always)]
-    fn set2(&mut self, i: usize, v: [f64; 6]) {
-        shared_set(&self.next2[i], v)
-    }
-    #[inline(always)]
-    fn set3(&mut self, i: usize, v: [f64; 10]) {
-        shared_set(&self.next3[i], v)
+    /// Whether stepping must stop here: a state is not finite, or some particle moved
+    /// more than half the skin (`half_skin2` = (skin/2)², m²) since the last build.
+    pub fn stops(&self, half_skin2: f64) -> bool {
+        self.non_finite().is_some() || self.max_disp2 > half_skin2
     }
 }
 
@@ -279,12 +98,12 @@ impl Kin for Shared<'_> {
 #[derive(Clone, Copy)]
 pub(crate) struct Frame<'a> {
     pub pairs: &'a [[u32; 2]],
-    pub coef: &'a [[f64; 4]],
+    pub coef: &'a [Coef],
     pub model: ContactModel,
     pub dt: f64,
     pub gravity: [f64; 3],
     pub walls: &'a [Wall],
-    pub wall_coef: &'a [[f64; 4]],
+    pub wall_coef: &'a [Coef],
     pub wall_mask: &'a [u64],
     pub inv_mass: &'a [f64],
     pub inv_inertia: &'a [f64],
@@ -310,7 +129,7 @@ pub(crate) struct Block<'a> {
     pub accel: &'a mut [[f64; 3]],
     pub alpha: &'a mut [[f64; 3]],
     /// Pair sums, zeroed by `finish` as it reads them. Planar mode keeps the z torque
-    /// in `sum_f[_][2]` and leaves `sum_t` empty.
+    /// in `sum_f[_][PLANAR_TORQUE]` and leaves `sum_t` empty.
     pub sum_f: &'a mut [[f64; 3]],
     pub sum_t: &'a mut [[f64; 3]],
     /// `len * stride` entries: particle `l`'s history on wall `w` at `l * stride + w`.
@@ -386,13 +205,14 @@ fn pair3(
     kin: &mut impl Kin,
     i: usize,
     j: usize,
-    coef: &[f64; 4],
+    coef: &Coef,
     h: &mut [f64; 3],
 ) -> Option<([f64; 3], [f64; 3])> {
+    use spatial::{R, VX, VY, VZ, WX, WY, WZ, X, Y, Z};
     let (a, b) = (kin.get3(i), kin.get3(j));
-    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let d = [b[X] - a[X], b[Y] - a[Y], b[Z] - a[Z]];
     let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    let rs = a[9] + b[9];
+    let rs = a[R] + b[R];
     if r2 >= rs * rs {
         *h = [0.0; 3];
         return None;
@@ -401,29 +221,31 @@ fn pair3(
     let inv_r = 1.0 / r;
     let n = [d[0] * inv_r, d[1] * inv_r, d[2] * inv_r];
     let w = [
-        a[9] * a[6] + b[9] * b[6],
-        a[9] * a[7] + b[9] * b[7],
-        a[9] * a[8] + b[9] * b[8],
+        a[R] * a[WX] + b[R] * b[WX],
+        a[R] * a[WY] + b[R] * b[WY],
+        a[R] * a[WZ] + b[R] * b[WZ],
     ];
-    let rel = [a[3] - b[3], a[4] - b[4], a[5] - b[5]];
+    let rel = [a[VX] - b[VX], a[VY] - b[VY], a[VZ] - b[VZ]];
     Some(contact3(&fr.model, coef, rs - r, n, rel, w, fr.dt, h))
 }
 
-/// The planar contact of pair `(i, j)`: `[f_x, f_y, F_t]` on `i` (`F_t` is the z
-/// component of `n × F_t`), or `None` (history cleared) if they do not touch.
+/// The planar contact of pair `(i, j)`: `[f_x, f_y, F_t]` on `i` (`F_t`, the z
+/// component of `n × F_t`, in slot [`PLANAR_TORQUE`]), or `None` (history cleared) if
+/// they do not touch.
 #[inline(always)]
 fn pair2(
     fr: &Frame,
     kin: &mut impl Kin,
     i: usize,
     j: usize,
-    coef: &[f64; 4],
+    coef: &Coef,
     h: &mut f64,
 ) -> Option<[f64; 3]> {
+    use planar::{R, VX, VY, WZ, X, Y};
     let (a, b) = (kin.get2(i), kin.get2(j));
-    let d = [b[0] - a[0], b[1] - a[1]];
+    let d = [b[X] - a[X], b[Y] - a[Y]];
     let r2 = d[0] * d[0] + d[1] * d[1];
-    let rs = a[5] + b[5];
+    let rs = a[R] + b[R];
     if r2 >= rs * rs {
         *h = 0.0;
         return None;
@@ -431,8 +253,8 @@ fn pair2(
     let r = r2.sqrt();
     let inv_r = 1.0 / r;
     let n = [d[0] * inv_r, d[1] * inv_r];
-    let wz = a[5] * a[4] + b[5] * b[4];
-    let rel = [a[2] - b[2], a[3] - b[3]];
+    let wz = a[R] * a[WZ] + b[R] * b[WZ];
+    let rel = [a[VX] - b[VX], a[VY] - b[VY]];
     let (f, t) = contact2(&fr.model, coef, rs - r, n, rel, wz, fr.dt, h);
     Some([f[0], f[1], t])
 }
@@ -478,25 +300,25 @@ pub(crate) fn forces<const D3: bool>(fr: &Frame, b: &mut Block, kin: &mut impl K
         for (&k, h) in b.incoming.iter().zip(b.cross_hist.iter_mut()) {
             let [i, j] = fr.pairs[k as usize];
             let c = &fr.coef[k as usize];
-            if let Some(f) = pair2(fr, kin, i as usize, j as usize, c, &mut h[0]) {
+            if let Some(f) = pair2(fr, kin, i as usize, j as usize, c, &mut h[PLANAR_SLIP]) {
                 let lj = j as usize - base;
                 sf[lj][0] -= f[0];
                 sf[lj][1] -= f[1];
-                sf[lj][2] += f[2];
+                sf[lj][PLANAR_TORQUE] += f[PLANAR_TORQUE];
             }
         }
         for ((&[i, j], c), h) in pairs.iter().zip(coef).zip(b.hist.iter_mut()) {
             let (i, j) = (i as usize, j as usize);
-            if let Some(f) = pair2(fr, kin, i, j, c, &mut h[0]) {
+            if let Some(f) = pair2(fr, kin, i, j, c, &mut h[PLANAR_SLIP]) {
                 let li = i - base;
                 sf[li][0] += f[0];
                 sf[li][1] += f[1];
-                sf[li][2] += f[2];
+                sf[li][PLANAR_TORQUE] += f[PLANAR_TORQUE];
                 if j < end {
                     let lj = j - base;
                     sf[lj][0] -= f[0];
                     sf[lj][1] -= f[1];
-                    sf[lj][2] += f[2];
+                    sf[lj][PLANAR_TORQUE] += f[PLANAR_TORQUE];
                 }
             }
         }
@@ -508,9 +330,8 @@ pub(crate) fn forces<const D3: bool>(fr: &Frame, b: &mut Block, kin: &mut impl K
 /// [`World::advance`](crate::World::advance) nobody reads them before its last step),
 /// the accelerations (gravity and `f_ext` included) and the kick `v += a h_close`,
 /// `ω += α h_close` (velocity Verlet's closing half kick; 0 for Euler); then, if `next`
-/// is given, the next kick and drift. Returns the largest squared displacement since the
-/// last neighbour build (0 without `next`) and the first particle whose state is not
-/// finite (`usize::MAX` if none).
+/// is given, the next kick and drift, and what that drift found ([`DriftCheck::CLEAN`]
+/// without `next`).
 pub(crate) fn finish<const D3: bool>(
     fr: &Frame,
     b: &mut Block,
@@ -518,7 +339,7 @@ pub(crate) fn finish<const D3: bool>(
     h_close: f64,
     next: Option<Kick>,
     store: bool,
-) -> (f64, usize) {
+) -> DriftCheck {
     // Monomorphised on the kick: a run-time test in the loop measured slower.
     match next {
         Some(k) => finish_k::<D3, true>(fr, b, kin, h_close, k, store),
@@ -534,6 +355,7 @@ fn k_none() -> Kick {
     }
 }
 
+/// [`finish`] with the next kick's presence a compile-time constant.
 fn finish_k<const D3: bool, const KICK: bool>(
     fr: &Frame,
     b: &mut Block,
@@ -541,93 +363,36 @@ fn finish_k<const D3: bool, const KICK: bool>(
     h_close: f64,
     next: Kick,
     store: bool,
-) -> (f64, usize) {
+) -> DriftCheck {
     let stride = fr.walls.len().max(1);
-    let (mut max_d2, mut bad) = (0.0f64, usize::MAX);
+    let mut check = DriftCheck::CLEAN;
     for l in 0..b.pos.len() {
         let i = b.base + l;
-        let (mut f, mut t) = if D3 {
-            let ft = (b.sum_f[l], b.sum_t[l]);
-            b.sum_t[l] = [0.0; 3];
-            ft
-        } else {
-            let s = b.sum_f[l];
-            ([s[0], s[1], 0.0], [0.0, 0.0, s[2]])
-        };
-        b.sum_f[l] = [0.0; 3];
+        let (mut f, mut t) = take_pair_sums::<D3>(fr, b, l);
         let ri = fr.radius[i];
-        for q in 0..3 {
-            t[q] *= ri;
-        }
         let mut mask = fr.wall_mask[i];
         while mask != 0 {
             let wi = mask.trailing_zeros() as usize;
             mask &= mask - 1;
             let wall = &fr.walls[wi];
             let hw = &mut b.wall_hist[l * stride + wi];
-            let n = [-wall.normal[0], -wall.normal[1], -wall.normal[2]];
             if D3 {
-                let a = kin.get3(i);
-                let dist = wall.distance([a[0], a[1], a[2]]);
-                if dist >= ri {
-                    *hw = [0.0; 3];
-                    continue;
-                }
-                let w = [ri * a[6], ri * a[7], ri * a[8]];
-                let v = [a[3], a[4], a[5]];
-                let (wf, wa) = contact3(&fr.model, &fr.wall_coef[i], ri - dist, n, v, w, fr.dt, hw);
-                for q in 0..3 {
-                    f[q] += wf[q];
-                    t[q] += ri * wa[q];
-                }
+                wall3(fr, kin, (i, ri), wall, hw, &mut f, &mut t);
             } else {
-                let a = kin.get2(i);
-                let dist = (a[0] - wall.point[0]) * wall.normal[0]
-                    + (a[1] - wall.point[1]) * wall.normal[1];
-                if dist >= ri {
-                    hw[0] = 0.0;
-                    continue;
-                }
-                let (wf, wa) = contact2(
-                    &fr.model,
-                    &fr.wall_coef[i],
-                    ri - dist,
-                    [n[0], n[1]],
-                    [a[2], a[3]],
-                    ri * a[4],
-                    fr.dt,
-                    &mut hw[0],
-                );
-                f[0] += wf[0];
-                f[1] += wf[1];
-                t[2] += ri * wa;
+                wall2(fr, kin, (i, ri), wall, &mut hw[PLANAR_SLIP], &mut f, &mut t);
             }
         }
         if store {
             b.f_contact[l] = f;
             b.torque[l] = t;
         }
-        let dims = if D3 { 3 } else { 2 };
-        let (mut acc, mut v) = (b.accel[l], b.vel[l]);
-        for k in 0..dims {
-            acc[k] = (f[k] + fr.f_ext[i][k]) * fr.inv_mass[i] + fr.gravity[k];
-            v[k] += h_close * acc[k];
-        }
-        let ks = if D3 { 0 } else { 2 };
-        let (mut alp, mut w) = (b.alpha[l], b.omega[l]);
-        for k in ks..3 {
-            alp[k] = t[k] * fr.inv_inertia[i];
-            w[k] += h_close * alp[k];
-        }
+        let [acc, alp, v, w] = accelerate::<D3>(fr, b, l, f, t, h_close);
         if KICK {
             // The accelerations go straight on to the next kick: only a section that
             // ends a call without one keeps them (velocity Verlet's next call opens
             // with them; Euler's does not use them).
             let (d2, ok) = kick_one::<D3>(fr, b, kin, l, next, [acc, alp, v, w]);
-            if !ok && bad == usize::MAX {
-                bad = i;
-            }
-            max_d2 = max_d2.max(d2);
+            check.add(i, d2, ok);
         } else {
             b.accel[l] = acc;
             b.alpha[l] = alp;
@@ -635,7 +400,119 @@ fn finish_k<const D3: bool, const KICK: bool>(
             b.omega[l] = w;
         }
     }
-    (max_d2, bad)
+    check
+}
+
+/// Particle `l`'s pair force and torque (`R Σ n × F_t`), its sums zeroed for the next
+/// section.
+#[inline(always)]
+fn take_pair_sums<const D3: bool>(fr: &Frame, b: &mut Block, l: usize) -> ([f64; 3], [f64; 3]) {
+    let (f, mut t) = if D3 {
+        let ft = (b.sum_f[l], b.sum_t[l]);
+        b.sum_t[l] = [0.0; 3];
+        ft
+    } else {
+        let s = b.sum_f[l];
+        ([s[0], s[1], 0.0], [0.0, 0.0, s[PLANAR_TORQUE]])
+    };
+    b.sum_f[l] = [0.0; 3];
+    let ri = fr.radius[b.base + l];
+    for q in 0..3 {
+        t[q] *= ri;
+    }
+    (f, t)
+}
+
+/// The 3D contact of particle `i` (radius `ri`) with `wall`, added to `f` and `t`, or its history
+/// `hw` cleared if they do not touch.
+#[inline(always)]
+fn wall3(
+    fr: &Frame,
+    kin: &mut impl Kin,
+    (i, ri): (usize, f64),
+    wall: &Wall,
+    hw: &mut [f64; 3],
+    f: &mut [f64; 3],
+    t: &mut [f64; 3],
+) {
+    use spatial::{VX, VY, VZ, WX, WY, WZ, X, Y, Z};
+    let n = [-wall.normal[0], -wall.normal[1], -wall.normal[2]];
+    let a = kin.get3(i);
+    let dist = wall.distance([a[X], a[Y], a[Z]]);
+    if dist >= ri {
+        *hw = [0.0; 3];
+        return;
+    }
+    let w = [ri * a[WX], ri * a[WY], ri * a[WZ]];
+    let v = [a[VX], a[VY], a[VZ]];
+    let (wf, wa) = contact3(&fr.model, &fr.wall_coef[i], ri - dist, n, v, w, fr.dt, hw);
+    for q in 0..3 {
+        f[q] += wf[q];
+        t[q] += ri * wa[q];
+    }
+}
+
+/// The planar contact of particle `i` (radius `ri`) with `wall`, added to `f` and `t`, or its history
+/// `hw` cleared if they do not touch.
+#[inline(always)]
+fn wall2(
+    fr: &Frame,
+    kin: &mut impl Kin,
+    (i, ri): (usize, f64),
+    wall: &Wall,
+    hw: &mut f64,
+    f: &mut [f64; 3],
+    t: &mut [f64; 3],
+) {
+    use planar::{VX, VY, WZ, X, Y};
+    let n = [-wall.normal[0], -wall.normal[1]];
+    let a = kin.get2(i);
+    let dist = (a[X] - wall.point[0]) * wall.normal[0] + (a[Y] - wall.point[1]) * wall.normal[1];
+    if dist >= ri {
+        *hw = 0.0;
+        return;
+    }
+    let (wf, wa) = contact2(
+        &fr.model,
+        &fr.wall_coef[i],
+        ri - dist,
+        n,
+        [a[VX], a[VY]],
+        ri * a[WZ],
+        fr.dt,
+        hw,
+    );
+    f[0] += wf[0];
+    f[1] += wf[1];
+    t[2] += ri * wa;
+}
+
+/// Particle `l`'s acceleration and angular acceleration from force `f` and torque `t`
+/// (gravity and `f_ext` included), and its velocities after the kick `h_close`:
+/// `[a, α, v, ω]`.
+#[inline(always)]
+fn accelerate<const D3: bool>(
+    fr: &Frame,
+    b: &Block,
+    l: usize,
+    f: [f64; 3],
+    t: [f64; 3],
+    h_close: f64,
+) -> [[f64; 3]; 4] {
+    let i = b.base + l;
+    let dims = if D3 { 3 } else { 2 };
+    let (mut acc, mut v) = (b.accel[l], b.vel[l]);
+    for k in 0..dims {
+        acc[k] = (f[k] + fr.f_ext[i][k]) * fr.inv_mass[i] + fr.gravity[k];
+        v[k] += h_close * acc[k];
+    }
+    let ks = if D3 { 0 } else { 2 };
+    let (mut alp, mut w) = (b.alpha[l], b.omega[l]);
+    for k in ks..3 {
+        alp[k] = t[k] * fr.inv_inertia[i];
+        w[k] += h_close * alp[k];
+    }
+    [acc, alp, v, w]
 }
 
 /// [`Kick`] for every particle of the block; returns as [`finish`] does.
@@ -644,17 +521,14 @@ pub(crate) fn kick<const D3: bool>(
     b: &mut Block,
     kin: &mut impl Kin,
     k: Kick,
-) -> (f64, usize) {
-    let (mut max_d2, mut bad) = (0.0f64, usize::MAX);
+) -> DriftCheck {
+    let mut check = DriftCheck::CLEAN;
     for l in 0..b.pos.len() {
         let state = [b.accel[l], b.alpha[l], b.vel[l], b.omega[l]];
         let (d2, ok) = kick_one::<D3>(fr, b, kin, l, k, state);
-        if !ok && bad == usize::MAX {
-            bad = b.base + l;
-        }
-        max_d2 = max_d2.max(d2);
+        check.add(b.base + l, d2, ok);
     }
-    (max_d2, bad)
+    check
 }
 
 /// One particle's kick and drift and its next packed record; returns its squared
@@ -694,110 +568,10 @@ fn kick_one<const D3: bool>(
     b.omega[l] = w;
     let r = fr.radius[i];
     if D3 {
-        let rec = [
-            x[0], x[1], x[2], vp[0], vp[1], vp[2], wp[0], wp[1], wp[2], r,
-        ];
-        kin.set3(i, rec);
+        kin.set3(i, spatial::record(x, vp, wp, r));
     } else {
-        kin.set2(i, [x[0], x[1], vp[0], vp[1], wp[2], r]);
+        kin.set2(i, planar::record(x, vp, wp, r));
     }
     // A non-finite position makes d2 NaN.
     (d2, d2.is_finite() && vp.iter().all(|v| v.is_finite()))
-}
-
-/// One contact in 3D, from the side of the first body: unit normal `n` from it towards
-/// the other, overlap `delta`, relative velocity of centres `rel = v_1 − v_2`,
-/// `w = R_1 ω_1 + R_2 ω_2` (so the contact-point slip is `rel + w × n`). Updates the
-/// tangential history `xi` (rotated into the current tangent plane, length kept) and
-/// returns the force on the first body and `n × F_t`.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn contact3(
-    model: &ContactModel,
-    coef: &[f64; 4],
-    delta: f64,
-    n: [f64; 3],
-    rel: [f64; 3],
-    w: [f64; 3],
-    dt: f64,
-    xi: &mut [f64; 3],
-) -> ([f64; 3], [f64; 3]) {
-    let v = [
-        rel[0] + w[1] * n[2] - w[2] * n[1],
-        rel[1] + w[2] * n[0] - w[0] * n[2],
-        rel[2] + w[0] * n[1] - w[1] * n[0],
-    ];
-    let v_n = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
-    let vt = [v[0] - v_n * n[0], v[1] - v_n * n[1], v[2] - v_n * n[2]];
-    let resp = model.respond(coef, delta, v_n);
-    let old2 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
-    if old2 > 0.0 {
-        let xn = xi[0] * n[0] + xi[1] * n[1] + xi[2] * n[2];
-        let mut p = [xi[0] - xn * n[0], xi[1] - xn * n[1], xi[2] - xn * n[2]];
-        let new2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
-        if new2 > 0.0 {
-            let s = (old2 / new2).sqrt();
-            for c in &mut p {
-                *c *= s;
-            }
-        }
-        *xi = p;
-    }
-    let mut ft = [0.0; 3];
-    for q in 0..3 {
-        xi[q] += vt[q] * dt;
-        ft[q] = -resp.k_t * xi[q] - resp.c_t * vt[q];
-    }
-    let ft2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
-    let limit = resp.mu * resp.f_n.max(0.0);
-    if ft2 > limit * limit {
-        let s = limit / ft2.sqrt();
-        for q in 0..3 {
-            ft[q] *= s;
-            xi[q] = -(ft[q] + resp.c_t * vt[q]) / resp.k_t;
-        }
-    }
-    let f = [
-        -resp.f_n * n[0] + ft[0],
-        -resp.f_n * n[1] + ft[1],
-        -resp.f_n * n[2] + ft[2],
-    ];
-    let arm = [
-        n[1] * ft[2] - n[2] * ft[1],
-        n[2] * ft[0] - n[0] * ft[2],
-        n[0] * ft[1] - n[1] * ft[0],
-    ];
-    (f, arm)
-}
-
-/// The planar contact: as [`contact3`] with `n` and `rel` in the x–y plane and
-/// rotation about z only (`wz = R_1 ω_1z + R_2 ω_2z`). The tangent is `t = (−n_y, n_x)`
-/// and the tangential history is the scalar `s` along it, which follows the contact as
-/// it rotates (the 2D form of the 3D projection). Returns the force on the first body
-/// and the z component of `n × F_t`, which is `F_t` itself.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn contact2(
-    model: &ContactModel,
-    coef: &[f64; 4],
-    delta: f64,
-    n: [f64; 2],
-    rel: [f64; 2],
-    wz: f64,
-    dt: f64,
-    s: &mut f64,
-) -> ([f64; 2], f64) {
-    let v = [rel[0] - wz * n[1], rel[1] + wz * n[0]];
-    let v_n = v[0] * n[0] + v[1] * n[1];
-    let v_t = -v[0] * n[1] + v[1] * n[0];
-    let resp = model.respond(coef, delta, v_n);
-    *s += v_t * dt;
-    let mut ft = -resp.k_t * *s - resp.c_t * v_t;
-    let limit = resp.mu * resp.f_n.max(0.0);
-    if ft.abs() > limit {
-        ft = limit.copysign(ft);
-        *s = -(ft + resp.c_t * v_t) / resp.k_t;
-    }
-    let f = [-resp.f_n * n[0] - ft * n[1], -resp.f_n * n[1] + ft * n[0]];
-    (f, ft)
 }

@@ -7,17 +7,8 @@ use dem_contact::{
 };
 use proptest::prelude::*;
 
-/// A deterministic pseudo-random generator (SplitMix64), so tests need no extra crate.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+mod support;
+use support::state::{Rng, state_hash};
 
 /// n^3 spheres of 4 mm on a jittered lattice at solid fraction ~0.3 in a closed box,
 /// random velocities of about `speed`.
@@ -113,24 +104,6 @@ proptest! {
             prev = now;
         }
     }
-}
-
-fn state_hash(w: &World) -> u64 {
-    // FNV-1a over the bits of every position, velocity, contact force and torque, in id
-    // order.
-    let p = w.particles();
-    let mut order: Vec<usize> = (0..p.len()).collect();
-    order.sort_by_key(|&i| p.id[i]);
-    let mut h = 0xcbf2_9ce4_8422_2325u64;
-    for i in order {
-        let state = [p.pos[i], p.vel[i], p.omega[i], p.f_contact[i], p.torque[i]];
-        for x in state.iter().flatten() {
-            for b in x.to_bits().to_le_bytes() {
-                h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-            }
-        }
-    }
-    h
 }
 
 fn dense_bed(dim: Dimension) -> World {
@@ -374,4 +347,63 @@ fn invalid_input_is_refused_with_the_field_named() {
     let err = w.set_dt(2.0 * limit).unwrap_err();
     assert!(err.to_string().contains(&format!("{limit}")), "{err}");
     assert!(w.set_dt(limit).is_ok());
+}
+
+/// A world of one sphere in the seed's box.
+fn one_sphere() -> (Particles, Vec<Wall>, WorldSettings) {
+    let mut p = Particles::default();
+    p.push([0.01, 0.01, 0.002], 0.002, 2700.0).unwrap();
+    let s = WorldSettings::new(ContactLaw::seed(), Dimension::Planar);
+    (p, Wall::boxed([0.0; 3], [0.15, 0.9, 0.004]), s)
+}
+
+#[test]
+fn a_world_without_particles_is_refused() {
+    let (_, walls, s) = one_sphere();
+    let err = World::try_new(Particles::default(), walls, s).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        matches!(
+            err,
+            DemError::Parameter {
+                field: "particles",
+                ..
+            }
+        ),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("particles = 0") && msg.contains("at least one particle"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn particle_arrays_of_unequal_length_are_refused() {
+    let (mut p, walls, s) = one_sphere();
+    p.vel.push([0.0; 3]);
+    let msg = World::try_new(p, walls, s).unwrap_err().to_string();
+    assert!(
+        msg.contains("particles.vel = 2") && msg.contains("one entry per particle"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_non_finite_or_non_positive_time_step_is_refused() {
+    let (p, walls, s) = one_sphere();
+    let mut w = World::try_new(p, walls, s).unwrap();
+    let dt = w.dt();
+    for bad in [0.0, -1e-6, f64::NAN, f64::INFINITY] {
+        let msg = w.set_dt(bad).unwrap_err().to_string();
+        assert!(
+            msg.contains(&format!("dt = {bad}")) && msg.contains("finite and > 0 s"),
+            "{msg}"
+        );
+        assert_eq!(
+            w.dt().to_bits(),
+            dt.to_bits(),
+            "a refused step leaves dt as it was"
+        );
+    }
 }
