@@ -69,7 +69,7 @@ fn run_model(
         run_scene(&sc, bed.clone(), Some(dir), Par::Seq, |d, sim| {
             let speed = d.t / start.elapsed().as_secs_f64().max(1e-9);
             match &bar {
-                Some(b) if sim.steps() % 200 == 0 => {
+                Some(b) if sim.steps().is_multiple_of(200) => {
                     b.set_position((1000.0 * d.t / t_end) as u64);
                     b.set_message(format!(
                         "t = {:.2} s, dp = {:.0} Pa, {speed:.1e} bed s/wall s",

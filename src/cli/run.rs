@@ -207,7 +207,7 @@ impl Reporter {
         let wall = self.started.elapsed().as_secs_f64().max(1e-9);
         let speed = (d.t - self.t_start) / wall;
         match &self.bar {
-            Some(bar) if steps % 100 == 0 => {
+            Some(bar) if steps.is_multiple_of(100) => {
                 bar.set_position((1000.0 * d.t / self.t_end) as u64);
                 bar.set_message(format!(
                     "{:.3} / {} s | dp = {:.0} Pa | {:.2e} bed s per wall s",

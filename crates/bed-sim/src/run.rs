@@ -324,7 +324,7 @@ fn drive(
         }
         if let (Some(dir), Some(l)) = (out, logs.as_mut()) {
             l.dp.row(format_args!("{:.decimals$},{}", d.t, d.dp));
-            if k % scene.output.diagnostics_every == 0 {
+            if k.is_multiple_of(scene.output.diagnostics_every) {
                 l.diag.row(format_args!(
                     "{:.decimals$},{},{},{},{:e}",
                     d.t,
@@ -334,13 +334,13 @@ fn drive(
                     d.mass_residual
                 ));
             }
-            if k % scene.output.flush_every == 0 {
+            if k.is_multiple_of(scene.output.flush_every) {
                 l.flush()?;
             }
-            if k % vtk_every == 0 {
+            if k.is_multiple_of(vtk_every) {
                 snapshot(dir, &sim, &mut prog)?;
             }
-            if k % ck_every == 0 {
+            if k.is_multiple_of(ck_every) {
                 checkpoint(dir, scene, &sim, l, &mut prog, wall())?;
             }
         }

@@ -20,7 +20,11 @@ fn array<I: IntoIterator<Item = f64>>(out: &mut String, name: &str, comps: usize
         let _ = write!(
             out,
             "{x:?}{}",
-            if (k + 1) % comps == 0 { '\n' } else { ' ' }
+            if (k + 1).is_multiple_of(comps) {
+                '\n'
+            } else {
+                ' '
+            }
         );
     }
     out.push_str("</DataArray>\n");

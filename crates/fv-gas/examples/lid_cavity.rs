@@ -25,7 +25,7 @@ fn main() {
     };
     let re = get("--re", 100.0);
     let n = get("--n", 64.0) as usize;
-    if n < 4 || n % 2 != 0 {
+    if n < 4 || !n.is_multiple_of(2) {
         eprintln!(
             "error: --n {n}: an even number of cells >= 4 is needed (the centrelines lie on faces)"
         );

@@ -176,7 +176,7 @@ fn porosity_jump_and_jet_stay_finite_and_bounded() {
     let eps: Vec<f64> = (0..n)
         .map(|c| {
             let [i, j, _] = grid.ijk(c);
-            if j < 12 && (i + j) % 2 == 0 {
+            if j < 12 && (i + j).is_multiple_of(2) {
                 0.36
             } else {
                 1.0

@@ -317,7 +317,7 @@ impl<'a> Buffers<'a> {
     fn own(&mut self, p: u64) -> Own<'_> {
         let (a2, b2) = (self.k2.as_mut_slice(), self.k2n.as_mut_slice());
         let (a3, b3) = (self.k3.as_mut_slice(), self.k3n.as_mut_slice());
-        if p % 2 == 0 {
+        if p.is_multiple_of(2) {
             Own {
                 cur2: a2,
                 cur3: a3,
