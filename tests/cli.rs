@@ -28,7 +28,10 @@ fn drag_writes_the_documented_csv() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(&out).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("model,eps_g,slip,re_p,beta,force"));
+    assert_eq!(
+        lines.next(),
+        Some("model,eps_g,slip_m_s,re_p,beta_kg_m3_s,force_n")
+    );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 4 * 121 * 3);
     for r in &rows {
@@ -111,14 +114,14 @@ fn run_writes_every_output_and_report_reads_it() {
     assert!((summary["t_end"].as_f64().unwrap() - 0.05).abs() < 1e-9);
     let dp = std::fs::read_to_string(out.join("pressure_drop.csv")).unwrap();
     let rows: Vec<&str> = dp.lines().collect();
-    assert_eq!(rows[0], "t,dp");
+    assert_eq!(rows[0], "t_s,dp_pa");
     assert_eq!(rows.len(), 1 + 5000);
     for r in &rows[1..] {
         let v: Vec<f64> = r.split(',').map(|x| x.parse().unwrap()).collect();
         assert!(v.len() == 2 && v[1].is_finite());
     }
     let diag = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
-    assert!(diag.starts_with("t,dp,bed_height,kinetic_energy,mass_residual\n"));
+    assert!(diag.starts_with("t_s,dp_pa,bed_height_m,kinetic_energy_j,mass_residual\n"));
     assert_eq!(diag.lines().count(), 1 + 50);
     let finals = std::fs::read_to_string(out.join("final_particles.csv")).unwrap();
     assert_eq!(finals.lines().count(), 1 + 300);
@@ -466,7 +469,7 @@ fn a_folder_holding_any_run_file_is_not_overwritten_and_a_file_is_not_a_folder()
     let dir = temp("holds");
     let out = dir.join("out");
     std::fs::create_dir_all(&out).unwrap();
-    std::fs::write(out.join("pressure_drop.csv"), "t,dp\n0.000010,1\n").unwrap();
+    std::fs::write(out.join("pressure_drop.csv"), "t_s,dp_pa\n0.000010,1\n").unwrap();
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     let scene = dir.join("tiny.toml");
     std::fs::write(&scene, tiny_scene()).unwrap();
@@ -484,7 +487,7 @@ fn a_folder_holding_any_run_file_is_not_overwritten_and_a_file_is_not_a_folder()
     );
     assert_eq!(
         std::fs::read_to_string(out.join("pressure_drop.csv")).unwrap(),
-        "t,dp\n0.000010,1\n"
+        "t_s,dp_pa\n0.000010,1\n"
     );
     // With --force only the run's files go; the user's file stays.
     run_tiny(&dir, &out, &["--force"]);
@@ -594,7 +597,11 @@ fn bad_input_is_refused_with_the_key_and_never_panics() {
     );
     // A bed file with a header and no rows.
     let empty = dir.join("empty.csv");
-    std::fs::write(&empty, "id,x,y,z,vx,vy,vz,wx,wy,wz,radius\n").unwrap();
+    std::fs::write(
+        &empty,
+        "id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,radius_m\n",
+    )
+    .unwrap();
     refused(
         &["run", s, "--out", o_, "--bed", empty.to_str().unwrap()],
         &["no particles"],
@@ -646,7 +653,7 @@ fn report_refuses_nan_rows_and_a_window_outside_the_run() {
     let dir = temp("report-bad");
     std::fs::write(
         dir.join("pressure_drop.csv"),
-        "t,dp\n0.00001,1\n0.00002,NaN\n0.00003,2\n",
+        "t_s,dp_pa\n0.00001,1\n0.00002,NaN\n0.00003,2\n",
     )
     .unwrap();
     let d = dir.to_str().unwrap();
@@ -656,7 +663,7 @@ fn report_refuses_nan_rows_and_a_window_outside_the_run() {
     let rows: String = (1..=2000)
         .map(|k| format!("{:.6},{}\n", k as f64 * 1e-5, 1000.0))
         .collect();
-    std::fs::write(dir.join("pressure_drop.csv"), format!("t,dp\n{rows}")).unwrap();
+    std::fs::write(dir.join("pressure_drop.csv"), format!("t_s,dp_pa\n{rows}")).unwrap();
     for t in ["NaN", "5", "-1"] {
         let o = fluidbed(&["report", d, &format!("--t-startup={t}")]);
         assert_eq!(o.status.code(), Some(1), "{t}");

@@ -83,7 +83,7 @@ pub fn run(a: DragArgs) -> Result<(), CliError> {
         path: name.clone(),
         source,
     };
-    writeln!(w, "model,eps_g,slip,re_p,beta,force").map_err(io)?;
+    writeln!(w, "model,eps_g,slip_m_s,re_p,beta_kg_m3_s,force_n").map_err(io)?;
     for m in &models {
         for &slip in &slips {
             for &e in &eps {

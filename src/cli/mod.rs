@@ -29,7 +29,7 @@ enum Command {
     /// jump of dp) as JSON, with PNG plots (dp, its spectrum, bed height, particle
     /// snapshots) in DIR/report/ and a Markdown summary DIR/report.md.
     Report(report::ReportArgs),
-    /// Tabulate drag correlations as CSV (model,eps_g,slip,re_p,beta,force).
+    /// Tabulate drag correlations as CSV (model,eps_g,slip_m_s,re_p,beta_kg_m3_s,force_n).
     Drag(drag::DragArgs),
 }
 

@@ -20,11 +20,12 @@ pub(crate) fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), S
     std::fs::rename(&tmp, path).map_err(io_err(path))
 }
 
-/// Writes particles as CSV `id,x,y,z,vx,vy,vz,wx,wy,wz,radius` with every f64 in its
+/// Writes particles as CSV `id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,radius_m` with every f64 in its
 /// shortest round-trip form, so reading it back is exact. Written to a temporary file
 /// and renamed, so a reader never sees half a file.
 pub fn write_particles(path: &Path, p: &Particles) -> Result<(), SimError> {
-    let mut s = String::from("id,x,y,z,vx,vy,vz,wx,wy,wz,radius\n");
+    let mut s =
+        String::from("id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,radius_m\n");
     for i in 0..p.len() {
         let (x, v, w) = (p.pos[i], p.vel[i], p.omega[i]);
         s.push_str(&format!(
@@ -246,7 +247,7 @@ pub struct Series {
     pub dp: Vec<f64>,
 }
 
-/// Reads `pressure_drop.csv` (`t,dp`); refuses, naming the line, a row that is not two
+/// Reads `pressure_drop.csv` (`t_s,dp_pa`); refuses, naming the line, a row that is not two
 /// finite numbers or whose time does not increase.
 pub fn read_pressure_drop(path: &Path) -> Result<Series, SimError> {
     let file = std::fs::File::open(path).map_err(io_err(path))?;

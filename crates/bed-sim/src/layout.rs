@@ -6,9 +6,9 @@ use std::path::Path;
 
 /// The scene of the run, written first (TOML).
 pub const SCENE: &str = "scene.toml";
-/// `t,dp` every fluid step.
+/// `t_s,dp_pa` every fluid step.
 pub const PRESSURE_DROP: &str = "pressure_drop.csv";
-/// `t,dp,bed_height,kinetic_energy,mass_residual` every `output.diagnostics_every` steps.
+/// `t_s,dp_pa,bed_height_m,kinetic_energy_j,mass_residual` every `output.diagnostics_every` steps.
 pub const DIAGNOSTICS: &str = "diagnostics.csv";
 /// The checkpoint `fluidbed run --resume` continues from.
 pub const CHECKPOINT: &str = "checkpoint.bin";

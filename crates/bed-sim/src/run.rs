@@ -44,13 +44,13 @@ fn every_steps(every: f64, dt: f64) -> u64 {
 }
 
 /// The CSV header of `pressure_drop.csv`.
-const DP_HEADER: &str = "t,dp";
+const DP_HEADER: &str = "t_s,dp_pa";
 /// The CSV header of `diagnostics.csv`.
-const DIAG_HEADER: &str = "t,dp,bed_height,kinetic_energy,mass_residual";
+const DIAG_HEADER: &str = "t_s,dp_pa,bed_height_m,kinetic_energy_j,mass_residual";
 
 /// Runs `scene` from the packed `bed` to `scene.time.t_end`. With `out` (a folder
 /// prepared by [`layout::prepare_out_dir`]), writes `scene.toml`, `pressure_drop.csv`
-/// (`t,dp`, every fluid step), `diagnostics.csv`, ParaView snapshots (`vtk/`,
+/// (`t_s,dp_pa`, every fluid step), `diagnostics.csv`, ParaView snapshots (`vtk/`,
 /// `particles.pvd`, `gas.pvd`), checkpoints (`checkpoint.bin`, the first at t = 0),
 /// `final_particles.csv` and `summary.json`; rows are flushed whole as the run goes and
 /// on an error. `progress` sees every step.
