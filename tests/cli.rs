@@ -218,7 +218,7 @@ fn run_writes_every_output_and_report_reads_it() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("v1, this build reads fluidbed-checkpoint v3"),
+        err.contains("v1, this build reads fluidbed-checkpoint v4"),
         "{err}"
     );
     std::fs::remove_dir_all(&dir).ok();
@@ -267,7 +267,9 @@ fn a_killed_run_resumes_bit_for_bit() {
     let dir = std::env::temp_dir().join(format!("fluidbed-cli-kill-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let scene = dir.join("tiny.toml");
-    std::fs::write(&scene, tiny_scene()).unwrap();
+    // With two gas probes, whose log must resume too.
+    let probes = "\n[[output.probes]]\nname = \"jet\"\nx = 0.03\ny = 0.05\n\n[[output.probes]]\nname = \"top\"\nx = 0.03\ny = 0.28\n";
+    std::fs::write(&scene, tiny_scene() + probes).unwrap();
     let beds = dir.join("beds");
     let args = |out: &std::path::Path| -> Vec<String> {
         let (scene, out, beds) = (scene.to_str(), out.to_str(), beds.to_str());
@@ -332,9 +334,24 @@ fn a_killed_run_resumes_bit_for_bit() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
     let o = fluidbed(&["run", "--resume", killed.to_str().unwrap(), "--quiet"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let probe_text = std::fs::read_to_string(whole.join("probes.csv")).unwrap();
+    let mut lines = probe_text.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "t_s,jet_p_pa,jet_eps_g,jet_ux_m_s,jet_uy_m_s,top_p_pa,top_eps_g,top_ux_m_s,top_uy_m_s"
+        )
+    );
+    assert_eq!(
+        lines.count(),
+        25_000 / 10,
+        "a row every output.probe_every = 10 steps"
+    );
+    assert_eq!(whole_rows(&whole.join("probes.csv"), 9), 2500);
     for f in [
         "pressure_drop.csv",
         "diagnostics.csv",
+        "probes.csv",
         "final_particles.csv",
         "particles.pvd",
     ] {

@@ -12,8 +12,8 @@ use crate::{SimError, SimState};
 use std::path::Path;
 
 const MAGIC: &str = "fluidbed-checkpoint";
-/// 3: checksummed payload; the run's bed source recorded.
-const VERSION: u32 = 3;
+/// 4: checksummed payload, the run's bed source and the probes' log length recorded.
+const VERSION: u32 = 4;
 
 /// Where a run stands besides the simulation state: what its outputs hold.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -21,8 +21,9 @@ pub(crate) struct Progress {
     pub h0: f64,
     pub h_02: Option<f64>,
     pub wall_before: f64,
-    /// Bytes of `pressure_drop.csv` and `diagnostics.csv` at the checkpoint.
-    pub csv_len: [u64; 2],
+    /// Bytes of `pressure_drop.csv`, `diagnostics.csv` and `probes.csv` (0 without
+    /// probes) at the checkpoint.
+    pub csv_len: [u64; 3],
     /// `(t, file)` of the ParaView snapshots so far.
     pub particle_snapshots: Vec<(f64, String)>,
     pub gas_snapshots: Vec<(f64, String)>,

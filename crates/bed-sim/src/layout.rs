@@ -10,6 +10,8 @@ pub const SCENE: &str = "scene.toml";
 pub const PRESSURE_DROP: &str = "pressure_drop.csv";
 /// `t_s,dp_pa,bed_height_m,kinetic_energy_j,mass_residual` every `output.diagnostics_every` steps.
 pub const DIAGNOSTICS: &str = "diagnostics.csv";
+/// The gas probes' samples (`output.probes`), when the scene has any.
+pub const PROBES: &str = "probes.csv";
 /// The checkpoint `fluidbed run --resume` continues from.
 pub const CHECKPOINT: &str = "checkpoint.bin";
 /// The particles at the end.
@@ -29,10 +31,11 @@ pub const REPORT_DIR: &str = "report";
 
 /// Every file or folder a run (or its report) may leave, including the temporary
 /// files of atomic writes.
-pub const RUN_FILES: [&str; 14] = [
+pub const RUN_FILES: [&str; 15] = [
     SCENE,
     PRESSURE_DROP,
     DIAGNOSTICS,
+    PROBES,
     CHECKPOINT,
     "checkpoint.tmp",
     FINAL_PARTICLES,

@@ -62,8 +62,8 @@ pub use layout::CHECKPOINT;
 pub use overrides::Overrides;
 pub use run::{PackedBed, bed_from_file, prepared_bed, resume_run, run_scene};
 pub use scene::{
-    BedSpec, DemSpec, GasSpec, GridSpec, OutputSpec, PRESETS, ParticleSpec, PreparationSpec, Scene,
-    SceneError, TimeSpec,
+    BedSpec, DemSpec, GasSpec, GridSpec, OutputSpec, PRESETS, ParticleSpec, PreparationSpec, Probe,
+    Scene, SceneError, TimeSpec,
 };
 pub use sim::{Diagnostics, PreparedBed, SimState, Simulation, in_id_order, prepare};
 pub use validate::{MAX_CELLS, MAX_INLET_VELOCITY, MAX_INLETS, MAX_PARTICLES};

@@ -25,13 +25,36 @@ pub struct PackedBed {
 struct Logs {
     dp: CsvLog,
     diag: CsvLog,
+    /// `probes.csv`, when the scene has probes.
+    probes: Option<CsvLog>,
 }
 
 impl Logs {
     fn flush(&mut self) -> Result<(), SimError> {
         self.dp.flush()?;
-        self.diag.flush()
+        self.diag.flush()?;
+        self.probes.as_mut().map_or(Ok(()), CsvLog::flush)
     }
+
+    /// Bytes written of each log (0 for no probes).
+    fn lengths(&self) -> [u64; 3] {
+        [
+            self.dp.written(),
+            self.diag.written(),
+            self.probes.as_ref().map_or(0, CsvLog::written),
+        ]
+    }
+}
+
+/// The header of `probes.csv`: `t_s`, then per probe its pressure, porosity and gas
+/// velocity columns.
+fn probe_header(scene: &Scene) -> String {
+    let mut h = String::from("t_s");
+    for p in &scene.output.probes {
+        let n = &p.name;
+        h.push_str(&format!(",{n}_p_pa,{n}_eps_g,{n}_ux_m_s,{n}_uy_m_s"));
+    }
+    h
 }
 
 /// Fluid steps per interval of `every` seconds (0: never).
@@ -72,7 +95,7 @@ pub fn run_scene(
         h0: sim.bed_height(),
         h_02: None,
         wall_before: 0.0,
-        csv_len: [0, 0],
+        csv_len: [0; 3],
         particle_snapshots: Vec::new(),
         gas_snapshots: Vec::new(),
         initial_height,
@@ -82,9 +105,18 @@ pub fn run_scene(
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(io_err(dir))?;
             write_atomic(&dir.join(SCENE), scene.to_toml())?;
+            let probes = if scene.output.probes.is_empty() {
+                None
+            } else {
+                Some(CsvLog::create(
+                    &dir.join(layout::PROBES),
+                    &probe_header(scene),
+                )?)
+            };
             let mut logs = Logs {
                 dp: CsvLog::create(&dir.join(PRESSURE_DROP), DP_HEADER)?,
                 diag: CsvLog::create(&dir.join(DIAGNOSTICS), DIAG_HEADER)?,
+                probes,
             };
             // A checkpoint at t = 0, so a run killed at any moment can be resumed.
             checkpoint(dir, scene, &sim, &mut logs, &mut prog, 0.0)?;
@@ -149,11 +181,32 @@ pub fn resume_run(
         fmt,
         DIAG_HEADER,
     )?;
+    let probes_path = dir.join(layout::PROBES);
+    if !scene.output.probes.is_empty() {
+        let every = scene.output.probe_every;
+        let rows = steps / every;
+        let t_row = (rows * every) as f64 * scene.time.fluid_dt;
+        let header = probe_header(&scene);
+        check_csv_prefix(
+            &probes_path,
+            body.progress.csv_len[2],
+            rows,
+            t_row,
+            fmt,
+            &header,
+        )?;
+    }
     let sim = Simulation::restore(&scene, body.sim, par)?;
     // Everything checked: from here on the folder changes.
+    let probes = if scene.output.probes.is_empty() {
+        None
+    } else {
+        Some(CsvLog::resume(&probes_path, body.progress.csv_len[2])?)
+    };
     let logs = Logs {
         dp: CsvLog::resume(&dp_path, body.progress.csv_len[0])?,
         diag: CsvLog::resume(&diag_path, body.progress.csv_len[1])?,
+        probes,
     };
     write_atomic(&dir.join(SCENE), scene.to_toml())?;
     match std::fs::remove_file(dir.join(layout::SUMMARY)) {
@@ -275,7 +328,7 @@ fn checkpoint(
     wall: f64,
 ) -> Result<(), SimError> {
     logs.flush()?;
-    prog.csv_len = [logs.dp.written(), logs.diag.written()];
+    prog.csv_len = logs.lengths();
     prog.wall_before = wall;
     let body = Body {
         scene: scene.to_toml(),
@@ -301,6 +354,16 @@ fn drive(
     let vtk_every = every_steps(scene.output.vtk_every, dt);
     let ck_every = every_steps(scene.output.checkpoint_every, dt);
     let decimals = time_decimals(dt);
+    let probe_cells: Vec<usize> = scene
+        .output
+        .probes
+        .iter()
+        .map(|p| {
+            sim.gas()
+                .grid()
+                .locate([p.x, p.y, 0.5 * scene.bed.thickness])
+        })
+        .collect();
     let wall_start = prog.wall_before;
     let wall = || wall_start + started.elapsed().as_secs_f64();
     if let Some(dir) = out
@@ -334,6 +397,14 @@ fn drive(
                     d.mass_residual
                 ));
             }
+            if let Some(pl) = l.probes.as_mut()
+                && k.is_multiple_of(scene.output.probe_every)
+            {
+                pl.row(format_args!(
+                    "{}",
+                    probe_row(&sim, &probe_cells, d.t, decimals)
+                ));
+            }
             if k.is_multiple_of(scene.output.flush_every) {
                 l.flush()?;
             }
@@ -361,6 +432,23 @@ fn drive(
         write_summary(&dir.join(layout::SUMMARY), &summary)?;
     }
     Ok(summary)
+}
+
+/// One row of `probes.csv`: the time, then per probe its cell's pressure, porosity and
+/// gas velocity (x, y).
+fn probe_row(sim: &Simulation, cells: &[usize], t: f64, decimals: usize) -> String {
+    let mut row = format!("{t:.decimals$}");
+    for &c in cells {
+        let u = sim.gas().cell_velocity(c);
+        row.push_str(&format!(
+            ",{},{},{},{}",
+            sim.gas().pressure()[c],
+            sim.porosity()[c],
+            u[0],
+            u[1]
+        ));
+    }
+    row
 }
 
 fn summarise(scene: &Scene, sim: &Simulation, prog: &Progress, dp: &[f64], wall: f64) -> Summary {

@@ -38,8 +38,21 @@ pub struct Scene {
     pub output: OutputSpec,
 }
 
+/// A point where the gas is sampled into `probes.csv` (as OpenFOAM's probes and MFIX's
+/// monitors): the values of the gas cell holding it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Probe {
+    /// Name, the prefix of its columns: letters, digits, `_` and `-`.
+    pub name: String,
+    /// Position across the width (m).
+    pub x: f64,
+    /// Height (m).
+    pub y: f64,
+}
+
 /// How often the run writes.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSpec {
     /// Fluid steps between rows of `diagnostics.csv` (`pressure_drop.csv` gets every
@@ -58,6 +71,17 @@ pub struct OutputSpec {
     /// the seed's bed, written atomically over the previous one.
     #[serde(default = "default_checkpoint_every")]
     pub checkpoint_every: f64,
+    /// Gas probes: every `probe_every` fluid steps a row of `probes.csv` with, per probe,
+    /// the pressure (Pa, gauge), porosity and interstitial gas velocity (m/s) of its cell.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub probes: Vec<Probe>,
+    /// Fluid steps between rows of `probes.csv`.
+    #[serde(default = "default_probe_every")]
+    pub probe_every: u64,
+}
+
+fn default_probe_every() -> u64 {
+    10
 }
 
 fn default_vtk_every() -> f64 {
@@ -75,6 +99,8 @@ impl Default for OutputSpec {
             flush_every: 1000,
             vtk_every: default_vtk_every(),
             checkpoint_every: default_checkpoint_every(),
+            probes: Vec::new(),
+            probe_every: default_probe_every(),
         }
     }
 }

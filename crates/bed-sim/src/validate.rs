@@ -144,6 +144,8 @@ pub const MAX_PARTICLES: u64 = 10_000_000;
 pub const MAX_CELLS: u64 = 4_000_000;
 /// Most inlets.
 pub const MAX_INLETS: usize = 64;
+/// Most gas probes.
+pub const MAX_PROBES: usize = 256;
 /// Fastest inlet velocity (m/s): the gas is solved at constant density, valid below a
 /// Mach number of about 0.45.
 pub const MAX_INLET_VELOCITY: f64 = 150.0;
@@ -414,6 +416,49 @@ impl Scene {
             o.flush_every,
             ">= 1 fluid step",
         )?;
+        require(
+            o.probe_every >= 1,
+            "output.probe_every",
+            o.probe_every,
+            ">= 1 fluid step",
+        )?;
+        require(
+            o.probes.len() <= MAX_PROBES,
+            "output.probes",
+            format!("{} probes", o.probes.len()),
+            format!("at most {MAX_PROBES}"),
+        )?;
+        let size = (self.bed.width, self.bed.height);
+        for (k, pr) in o.probes.iter().enumerate() {
+            let ok_name = !pr.name.is_empty()
+                && pr.name.len() <= 64
+                && pr
+                    .name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+            require(
+                ok_name,
+                "output.probes.name",
+                &pr.name,
+                "1 to 64 letters, digits, '_' or '-' (it prefixes the probe's CSV columns)",
+            )?;
+            require(
+                !o.probes[..k].iter().any(|q| q.name == pr.name),
+                "output.probes.name",
+                &pr.name,
+                "a name not used by another probe",
+            )?;
+            all(&[
+                Rule::new("output.probes.x", pr.x, "m")
+                    .ge(0.0)
+                    .le(size.0)
+                    .why("inside the bed"),
+                Rule::new("output.probes.y", pr.y, "m")
+                    .ge(0.0)
+                    .le(size.1)
+                    .why("inside the bed"),
+            ])?;
+        }
         for (key, every, none) in [
             ("output.vtk_every", o.vtk_every, "0: no snapshots"),
             (

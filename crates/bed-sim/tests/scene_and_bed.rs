@@ -48,6 +48,20 @@ fn bad_scenes_name_the_key_the_value_and_the_range() {
     assert!(e.contains("particles.nx"), "{e}");
     let e = error_of(|s| s.inlets.push(Inlet::new(0.075, 0.1, 5.0)));
     assert!(e.contains("inlets") && e.contains("share"), "{e}");
+    let probe = |name: &str, x: f64| bed_sim::Probe {
+        name: name.into(),
+        x,
+        y: 0.1,
+    };
+    let e = error_of(|s| s.output.probes = vec![probe("a b", 0.05)]);
+    assert!(e.contains("output.probes.name") && e.contains("a b"), "{e}");
+    let e = error_of(|s| s.output.probes = vec![probe("a", 0.05), probe("a", 0.06)]);
+    assert!(e.contains("not used by another probe"), "{e}");
+    let e = error_of(|s| s.output.probes = vec![probe("a", 0.2)]);
+    assert!(
+        e.contains("output.probes.x") && e.contains("inside the bed"),
+        "{e}"
+    );
     let e = error_of(|s| s.output.vtk_every = 1e-9);
     assert!(
         e.contains("output.vtk_every") && e.contains("fluid_dt"),
