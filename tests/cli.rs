@@ -348,6 +348,13 @@ fn a_killed_run_resumes_bit_for_bit() {
         "a row every output.probe_every = 10 steps"
     );
     assert_eq!(whole_rows(&whole.join("probes.csv"), 9), 2500);
+    let r = fluidbed(&["report", whole.to_str().unwrap(), "--snapshots", "1"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let rep: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    for probe in ["jet", "top"] {
+        let f = rep["bubbles_per_second"][probe].as_f64().unwrap();
+        assert!(f.is_finite() && f >= 0.0, "{rep}");
+    }
     for f in [
         "pressure_drop.csv",
         "diagnostics.csv",

@@ -95,8 +95,10 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
         mean: ws.mean,
         std: ws.std,
         freq: ws.frequency.clone(),
+        freq_acf: ws.frequency_autocorrelation_hz,
         jump: ws.largest_jump,
     };
+    let bubbles = probe_bubbles(a.dir, t_startup)?;
     let (md, trace, spec) = draw(a, t, dp, w, dt, &stats)?;
     println!(
         "{}",
@@ -113,6 +115,8 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
             "frequency_resolution_hz": ws.frequency.resolution_hz,
             "frequency_periods": ws.frequency.periods,
             "frequency_note": ws.frequency.note,
+            "frequency_autocorrelation_hz": ws.frequency_autocorrelation_hz,
+            "bubbles_per_second": bubbles,
             "largest_one_step_jump_pa": ws.largest_jump,
             "mean_one_step_jump_pa": ws.mean_jump,
         })
@@ -124,6 +128,29 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
         trace,
         spectrum: spec,
     })
+}
+
+/// Bubbles per second passing each gas probe over the window (its porosity rising
+/// above 0.8 after having been below 0.6), from `probes.csv` when the run has one.
+fn probe_bubbles(dir: &Path, t_startup: f64) -> Result<serde_json::Value, CliError> {
+    let path = dir.join(bed_sim::layout::PROBES);
+    if !path.exists() {
+        return Ok(serde_json::Value::Null);
+    }
+    let (names, cols) = bed_sim::io::read_columns(&path).map_err(CliError::Sim)?;
+    let Some(t) = cols.first() else {
+        return Ok(serde_json::Value::Null);
+    };
+    let first = t.partition_point(|&x| x < t_startup);
+    let dt = if t.len() > 1 { t[1] - t[0] } else { 0.0 };
+    let mut out = serde_json::Map::new();
+    for (name, col) in names.iter().zip(&cols) {
+        if let Some(probe) = name.strip_suffix("_eps_g") {
+            let f = bed_sim::analysis::bubble_frequency(&col[first..], dt, 0.6, 0.8);
+            out.insert(probe.to_string(), serde_json::json!(f));
+        }
+    }
+    Ok(serde_json::Value::Object(out))
 }
 
 /// The folder's last component, with the run's drag model when known.
@@ -206,6 +233,7 @@ struct Stats {
     mean: f64,
     std: f64,
     freq: bed_sim::analysis::FrequencyEstimate,
+    freq_acf: Option<f64>,
     jump: f64,
 }
 
@@ -398,6 +426,12 @@ fn markdown(
         None => format!("none: {}", st.freq.note),
     };
     let _ = writeln!(s, "| dominant frequency | {f} |");
+    if let Some(fa) = st.freq_acf {
+        let _ = writeln!(
+            s,
+            "| frequency from the autocorrelation (cross-check) | {fa:.3} Hz |"
+        );
+    }
     if let Some(r) = st.freq.resolution_hz {
         let _ = writeln!(
             s,

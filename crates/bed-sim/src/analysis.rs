@@ -180,6 +180,65 @@ pub fn dominant_frequency(x: &[f64], dt: f64) -> Option<f64> {
     frequency_estimate(x, dt).frequency_hz
 }
 
+/// A cross-check of the dominant frequency: `1 / lag` of the autocorrelation's highest
+/// maximum after its first zero crossing, on the signal block-averaged to 1 ms and
+/// linearly detrended, searched for lags in `1/BAND_HZ.1 .. T/2` (Hz). `None` for a flat
+/// signal, one that never decorrelates, or a maximum below 0.2 (no periodicity).
+#[must_use]
+pub fn autocorrelation_frequency(x: &[f64], dt: f64) -> Option<f64> {
+    let block = ((1e-3 / dt).floor() as usize).max(1);
+    let y: Vec<f64> = x
+        .chunks_exact(block)
+        .map(|c| c.iter().sum::<f64>() / block as f64)
+        .collect();
+    let h = dt * block as f64;
+    if y.len() < 16 {
+        return None;
+    }
+    let y = detrend(&y);
+    let var: f64 = y.iter().map(|v| v * v).sum();
+    if var <= 0.0 || !var.is_finite() {
+        return None;
+    }
+    let acf = |lag: usize| -> f64 {
+        y[..y.len() - lag]
+            .iter()
+            .zip(&y[lag..])
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+            / var
+    };
+    let max_lag = y.len() / 2;
+    let first_zero = (1..max_lag).find(|&l| acf(l) <= 0.0)?;
+    let min_lag = ((1.0 / BAND_HZ.1 / h).ceil() as usize).max(first_zero);
+    let (lag, r) = (min_lag..max_lag)
+        .map(|l| (l, acf(l)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
+    (r >= 0.2 && lag > min_lag && lag + 1 < max_lag).then(|| 1.0 / (lag as f64 * h))
+}
+
+/// Bubbles passing a probe, from its porosity series `eps` sampled every `dt` (s): the
+/// number of times the porosity rises above `high` after having been below `low` (a
+/// hysteresis, so that noise around one threshold does not count twice), per second.
+/// The seed's §3.4 relates the Δp frequency to such a bubbling frequency.
+#[must_use]
+pub fn bubble_frequency(eps: &[f64], dt: f64, low: f64, high: f64) -> Option<f64> {
+    if eps.len() < 2 || low.is_nan() || high.is_nan() || low >= high {
+        return None;
+    }
+    let mut armed = false;
+    let mut count = 0u64;
+    for &e in eps {
+        if e < low {
+            armed = true;
+        } else if e > high && armed {
+            count += 1;
+            armed = false;
+        }
+    }
+    Some(count as f64 / (eps.len() as f64 * dt))
+}
+
 /// The statistics of a run's Δp over its window `[t_startup, t_end]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WindowStats {
@@ -201,6 +260,8 @@ pub struct WindowStats {
     pub mean_jump: f64,
     /// The dominant frequency, or why there is none.
     pub frequency: FrequencyEstimate,
+    /// The autocorrelation's cross-check of it ([`autocorrelation_frequency`]).
+    pub frequency_autocorrelation_hz: Option<f64>,
     /// Index of the window's first row in the series.
     pub first_row: usize,
 }
@@ -233,6 +294,7 @@ pub fn window_stats(series: &crate::io::Series, t_startup: f64) -> Result<Window
         largest_jump: jumps.iter().copied().fold(0.0, f64::max),
         mean_jump: mean_std(&jumps).0,
         frequency: frequency_estimate(w, dt),
+        frequency_autocorrelation_hz: autocorrelation_frequency(w, dt),
         first_row,
     })
 }
@@ -267,6 +329,85 @@ mod tests {
             (m - 2519.0).abs() < 6.0 && (sd - 212.1).abs() < 20.0,
             "{m} {sd}"
         );
+    }
+
+    /// A quasi-periodic signal like a bubbling bed's: periods drawn around 1/f0 with
+    /// `jitter` relative scatter, a sawtooth-like shape (a harmonic of `h2` relative
+    /// amplitude), plus white noise of `noise` relative amplitude; sampled every `dt`.
+    fn bubbling(f0: f64, jitter: f64, h2: f64, noise: f64, seconds: f64, dt: f64) -> Vec<f64> {
+        let mut s = 99u64;
+        let mut uniform = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = (seconds / dt) as usize;
+        let mut out = Vec::with_capacity(n);
+        let (mut phase, mut period) = (0.0, 1.0 / f0);
+        for _ in 0..n {
+            phase += dt / period;
+            if phase >= 1.0 {
+                phase -= 1.0;
+                period = (1.0 + jitter * (2.0 * uniform() - 1.0)) / f0;
+            }
+            let w = 2.0 * std::f64::consts::PI * phase;
+            out.push(
+                2500.0
+                    + 400.0 * (w.sin() + h2 * (2.0 * w).sin())
+                    + 400.0 * noise * (2.0 * uniform() - 1.0),
+            );
+        }
+        out
+    }
+
+    #[test]
+    fn a_quasi_periodic_signal_is_found_within_its_resolution_by_both_estimators() {
+        let dt = 1e-4;
+        // 2.45 Hz (the seed's Gidaspow frequency), periods scattered by ±15 %, noise.
+        let x = bubbling(2.45, 0.15, 0.3, 0.5, 20.0, dt);
+        let e = frequency_estimate(&x, dt);
+        let f = e.frequency_hz.expect("a peak");
+        let res = e.resolution_hz.expect("a spectrum");
+        assert!((f - 2.45).abs() <= res, "Welch {f} Hz, resolution {res}");
+        let fa = autocorrelation_frequency(&x, dt).expect("periodic");
+        assert!((fa - 2.45).abs() < 0.1 * 2.45, "autocorrelation {fa} Hz");
+        // A strong second harmonic (0.8 of the fundamental): still the fundamental.
+        let x = bubbling(2.9, 0.1, 0.8, 0.3, 20.0, dt);
+        let f = frequency_estimate(&x, dt).frequency_hz.expect("a peak");
+        assert!((f - 2.9).abs() < 0.3, "{f} Hz with a strong harmonic");
+        let fa = autocorrelation_frequency(&x, dt).expect("periodic");
+        assert!(
+            (fa - 2.9).abs() < 0.3,
+            "autocorrelation {fa} Hz with a strong harmonic"
+        );
+        // Pure noise: neither estimator reports a frequency.
+        let noise = bubbling(2.45, 0.0, 0.0, 1.0, 20.0, dt)
+            .iter()
+            .zip(bubbling(2.45, 0.0, 0.0, 0.0, 20.0, dt))
+            .map(|(a, b)| a - b)
+            .collect::<Vec<_>>();
+        assert_eq!(frequency_estimate(&noise, dt).frequency_hz, None);
+        assert_eq!(autocorrelation_frequency(&noise, dt), None);
+    }
+
+    #[test]
+    fn bubbles_are_counted_once_each_with_hysteresis() {
+        // Porosity 0.45 with a bubble (0.95) twice a second, noise around 0.5 between.
+        let dt = 1e-3;
+        let eps: Vec<f64> = (0..10_000)
+            .map(|i| {
+                let t = i as f64 * dt;
+                let in_bubble = (t * 2.0).fract() < 0.2;
+                if in_bubble {
+                    0.95
+                } else {
+                    0.45 + 0.1 * ((i % 7) as f64 / 7.0)
+                }
+            })
+            .collect();
+        let f = bubble_frequency(&eps, dt, 0.6, 0.8).unwrap();
+        assert!((f - 2.0).abs() < 0.11, "{f} bubbles per second");
     }
 
     #[test]

@@ -278,6 +278,43 @@ pub fn read_pressure_drop(path: &Path) -> Result<Series, SimError> {
     Ok(s)
 }
 
+/// The named columns of a CSV log (`probes.csv`): the header's names and each column's
+/// values; refuses a row of the wrong length or not numbers, by line.
+pub fn read_columns(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), SimError> {
+    let text = std::fs::read_to_string(path).map_err(io_err(path))?;
+    let mut lines = text.lines();
+    let names: Vec<String> = lines
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let mut cols = vec![Vec::new(); names.len()];
+    for (n, line) in lines.enumerate() {
+        let v: Result<Vec<f64>, _> = line.split(',').map(str::parse::<f64>).collect();
+        match v {
+            Ok(v) if v.len() == names.len() => {
+                cols.iter_mut().zip(v).for_each(|(c, x)| c.push(x));
+            }
+            _ => {
+                return Err(SimError::Io {
+                    path: path.display().to_string(),
+                    source: std::io::Error::new(
+                        std::io::ErrorKind::InvalidData,
+                        format!(
+                            "line {}: '{}' is not {} numbers",
+                            n + 2,
+                            clip(line),
+                            names.len()
+                        ),
+                    ),
+                });
+            }
+        }
+    }
+    Ok((names, cols))
+}
+
 /// Columns `t` (0) and `col` of a `diagnostics.csv`, skipping rows without that column.
 pub fn read_diagnostics_column(path: &Path, col: usize) -> Result<Vec<(f64, f64)>, SimError> {
     let text = std::fs::read_to_string(path).map_err(io_err(path))?;
@@ -305,6 +342,8 @@ pub struct Summary {
     pub frequency_resolution_hz: Option<f64>,
     /// Why there is no frequency, or what limits it.
     pub frequency_note: String,
+    /// The autocorrelation's cross-check of the frequency (Hz), if periodic.
+    pub frequency_autocorrelation_hz: Option<f64>,
     /// Start of the statistics window (s).
     pub t_startup: f64,
     /// Bed time reached (s).

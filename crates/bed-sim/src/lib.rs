@@ -55,9 +55,10 @@ mod sim;
 mod validate;
 pub mod vtk;
 
-pub use dem_contact::{ContactLaw, Dimension, Integrator, Par, Particles};
+pub use coupling::{CouplingError, CouplingSettings, Formulation, Interpolation, PorosityScheme};
+pub use dem_contact::{ContactLaw, DemError, Dimension, Integrator, Par, Particles, World};
 pub use drag_correlations::DragModel;
-pub use fv_gas::Inlet;
+pub use fv_gas::{Convection, GasError, GasSolver, Grid, Inlet, PressureForm};
 pub use layout::CHECKPOINT;
 pub use overrides::Overrides;
 pub use run::{PackedBed, bed_from_file, prepared_bed, resume_run, run_scene};

@@ -460,12 +460,14 @@ fn summarise(scene: &Scene, sim: &Simulation, prog: &Progress, dp: &[f64], wall:
     let g = crate::scene::GRAVITY[1].abs();
     let weight: f64 = p.mass.iter().sum::<f64>() * g / (scene.bed.width * scene.bed.thickness);
     let freq = frequency_estimate(window, dt);
+    let freq_acf = crate::analysis::autocorrelation_frequency(window, dt);
     Summary {
         dp_mean_pa,
         dp_std_pa,
         frequency_hz: freq.frequency_hz,
         frequency_resolution_hz: freq.resolution_hz,
         frequency_note: freq.note,
+        frequency_autocorrelation_hz: freq_acf,
         t_startup: scene.time.t_startup,
         t_end: sim.time(),
         wall_seconds: wall,
