@@ -214,23 +214,33 @@ fn colour_bar(
     Ok(())
 }
 
-/// Particles as discs of their radius in a `width` × `height` bed, coloured by their
-/// height at t = 0 (blue low, red high: the mixing), with axis titles, a colour bar and
-/// the bed's aspect.
-pub fn particles(
-    path: &Path,
-    title: &str,
-    width: f64,
-    height: f64,
-    xy_r_h0: &[(f64, f64, f64, f64)],
-) -> Result<(), CliError> {
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+type BedChart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A white canvas for a picture of a `width` × `height` bed at its aspect, 900 pixels
+/// high, with 110 pixels on the right for a colour bar; and its bed height in pixels.
+fn bed_canvas(path: &Path, width: f64, height: f64) -> Result<(Area<'_>, u32), CliError> {
     font();
     let px_h = 900u32;
     let px_w = ((px_h as f64 * width / height).round() as u32).max(210) + 90;
     let root = BitMapBackend::new(path, (px_w + 110, px_h + 70)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let (main, side) = root.split_horizontally(px_w);
-    let mut chart = ChartBuilder::on(&main)
+    Ok((root, px_h))
+}
+
+/// The bed's axes (x and y in m) on `area`, titled.
+fn bed_chart<'a, 'b>(
+    area: &'a Area<'b>,
+    path: &Path,
+    title: &str,
+    width: f64,
+    height: f64,
+) -> Result<BedChart<'a, 'b>, CliError> {
+    let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 14))
         .margin(8)
         .x_label_area_size(40)
@@ -247,6 +257,22 @@ pub fn particles(
         .label_style(("sans-serif", 12))
         .draw()
         .map_err(|e| err(path, e))?;
+    Ok(chart)
+}
+
+/// Particles as discs of their radius in a `width` × `height` bed, coloured by their
+/// height at t = 0 (blue low, red high: the mixing), with axis titles, a colour bar and
+/// the bed's aspect.
+pub fn particles(
+    path: &Path,
+    title: &str,
+    width: f64,
+    height: f64,
+    xy_r_h0: &[(f64, f64, f64, f64)],
+) -> Result<(), CliError> {
+    let (root, px_h) = bed_canvas(path, width, height)?;
+    let (main, side) = root.split_horizontally(root.dim_in_pixel().0 - 110);
+    let mut chart = bed_chart(&main, path, title, width, height)?;
     let (h_lo, h_hi) = bounds(xy_r_h0.iter().map(|p| p.3));
     let scale = px_h as f64 / height;
     chart
@@ -282,29 +308,9 @@ pub fn cell_field(
     label: &str,
     arrows: Option<&[(f64, f64)]>,
 ) -> Result<(), CliError> {
-    font();
-    let px_h = 900u32;
-    let px_w = ((px_h as f64 * width / height).round() as u32).max(210) + 90;
-    let root = BitMapBackend::new(path, (px_w + 110, px_h + 70)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let (main, side) = root.split_horizontally(px_w);
-    let mut chart = ChartBuilder::on(&main)
-        .caption(title, ("sans-serif", 14))
-        .margin(8)
-        .x_label_area_size(40)
-        .y_label_area_size(55)
-        .build_cartesian_2d(0.0..width, 0.0..height)
-        .map_err(|e| err(path, e))?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .x_labels(4)
-        .y_labels(10)
-        .label_style(("sans-serif", 12))
-        .draw()
-        .map_err(|e| err(path, e))?;
+    let (root, _) = bed_canvas(path, width, height)?;
+    let (main, side) = root.split_horizontally(root.dim_in_pixel().0 - 110);
+    let mut chart = bed_chart(&main, path, title, width, height)?;
     let (dx, dy) = (width / nx as f64, height / ny as f64);
     let span = (hi - lo).max(1e-300);
     chart

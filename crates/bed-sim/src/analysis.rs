@@ -29,15 +29,7 @@ pub const SEGMENT_S: f64 = 4.0;
 /// the resolution `1 / segment` (Hz); `None` for fewer than 16 blocks.
 #[must_use]
 pub fn spectrum(x: &[f64], dt: f64) -> Option<(f64, Vec<f64>, f64)> {
-    let block = ((1e-3 / dt).floor() as usize).max(1);
-    let y: Vec<f64> = x
-        .chunks_exact(block)
-        .map(|c| c.iter().sum::<f64>() / block as f64)
-        .collect();
-    let h = dt * block as f64;
-    if y.len() < 16 {
-        return None;
-    }
+    let (y, h) = block_average(x, dt)?;
     let seg = ((SEGMENT_S / h).round() as usize).min(y.len() / 2).max(8);
     let step = seg / 2;
     let nfft = (8 * seg).next_power_of_two();
@@ -63,6 +55,18 @@ pub fn spectrum(x: &[f64], dt: f64) -> Option<(f64, Vec<f64>, f64)> {
     }
     power.iter_mut().for_each(|p| *p /= count as f64);
     Some((1.0 / (nfft as f64 * h), power, 1.0 / (seg as f64 * h)))
+}
+
+/// `x` sampled every `dt` averaged over blocks of at most 1 ms (the fluid step is far
+/// finer than any bubble frequency), with the new sampling interval; `None` for fewer
+/// than 16 blocks.
+fn block_average(x: &[f64], dt: f64) -> Option<(Vec<f64>, f64)> {
+    let block = ((1e-3 / dt).floor() as usize).max(1);
+    let y: Vec<f64> = x
+        .chunks_exact(block)
+        .map(|c| c.iter().sum::<f64>() / block as f64)
+        .collect();
+    (y.len() >= 16).then_some((y, dt * block as f64))
 }
 
 /// `y` minus its least-squares straight line.
@@ -186,15 +190,7 @@ pub fn dominant_frequency(x: &[f64], dt: f64) -> Option<f64> {
 /// signal, one that never decorrelates, or a maximum below 0.2 (no periodicity).
 #[must_use]
 pub fn autocorrelation_frequency(x: &[f64], dt: f64) -> Option<f64> {
-    let block = ((1e-3 / dt).floor() as usize).max(1);
-    let y: Vec<f64> = x
-        .chunks_exact(block)
-        .map(|c| c.iter().sum::<f64>() / block as f64)
-        .collect();
-    let h = dt * block as f64;
-    if y.len() < 16 {
-        return None;
-    }
+    let (y, h) = block_average(x, dt)?;
     let y = detrend(&y);
     let var: f64 = y.iter().map(|v| v * v).sum();
     if var <= 0.0 || !var.is_finite() {
