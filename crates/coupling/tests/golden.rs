@@ -1,0 +1,174 @@
+//! Golden hashes of the coupling: the bits of the porosity, the per-particle fluid
+//! state, the forces and the exchange for 600 scattered moving particles in the seed's
+//! 15 x 45 grid with a developed gas field, for every porosity scheme, interpolation
+//! and formulation. A refactor of the coupling must leave every hash unchanged.
+
+use coupling::{
+    Coupler, CouplingSettings, Formulation, Interpolation, ParticleFluid, PorosityScheme,
+};
+use dem_contact::Particles;
+use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, Inlet, Top};
+
+/// FNV-1a 64 over the bits of a sequence of values.
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+
+    fn f64(&mut self, x: f64) {
+        for b in x.to_bits().to_le_bytes() {
+            self.0 ^= u64::from(b);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+
+    fn vec3(&mut self, v: &[[f64; 3]]) {
+        v.iter().flatten().for_each(|&x| self.f64(x));
+    }
+
+    fn scalars(&mut self, v: &[f64]) {
+        v.iter().for_each(|&x| self.f64(x));
+    }
+}
+
+/// The seed's grid with 30 gas steps from a jet inlet: a non-uniform velocity and
+/// pressure field.
+fn developed_gas(grid: Grid) -> GasSolver {
+    let bc = Boundaries {
+        inlets: vec![Inlet::new(0.05, 0.10, 20.0)],
+        top: Top::Outlet { pressure: 0.0 },
+    };
+    let mut gas = GasSolver::try_new(grid, GasSettings::air(), bc).unwrap();
+    let n = grid.cells();
+    for _ in 0..30 {
+        gas.step(1e-5, &vec![1.0; n], &Exchange::none(n)).unwrap();
+    }
+    gas
+}
+
+/// 600 particles scattered over (and a little beyond) the grid, radii 1–2 mm, random
+/// velocities.
+fn scattered(n: usize, seed: u64) -> Particles {
+    let mut s = seed;
+    let mut next = move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut p = Particles::default();
+    for _ in 0..n {
+        let x = -0.004 + 0.158 * next();
+        let y = -0.004 + 0.908 * next();
+        let r = 0.001 + 0.001 * next();
+        p.push([x, y, 0.002], r, 2700.0).unwrap();
+    }
+    for v in &mut p.vel {
+        *v = [2.0 * next() - 1.0, 2.0 * next() - 1.0, 0.0];
+    }
+    p
+}
+
+/// The hash of one fluid step's coupling calls with these settings.
+fn coupling_hash(grid: Grid, gas: &GasSolver, p: &Particles, settings: CouplingSettings) -> u64 {
+    let c = Coupler::try_new(grid, settings).unwrap();
+    let n = grid.cells();
+    let mut eps = vec![0.0; n];
+    c.porosity(p, &mut eps);
+    let mut pf = ParticleFluid::default();
+    c.particle_fluid(gas, &eps, p, &mut pf);
+    let mut ex = Exchange::none(n);
+    c.exchange(gas, &pf, p, &mut ex);
+    let mut f = vec![[0.0; 3]; p.len()];
+    c.forces(gas, &pf, p, &mut f);
+    let mut h = Fnv::new();
+    h.scalars(&eps);
+    h.scalars(&pf.k);
+    h.vec3(&pf.u_g);
+    h.scalars(&pf.eps);
+    h.vec3(&f);
+    h.scalars(&ex.implicit);
+    h.vec3(&ex.explicit);
+    h.0
+}
+
+/// (porosity scheme, interpolation, formulation, hash).
+const GOLDEN: [(PorosityScheme, Interpolation, Formulation, u64); 8] = [
+    (
+        PorosityScheme::CentreCount,
+        Interpolation::Cell,
+        Formulation::Seed,
+        0xeee1_8949_3820_5026,
+    ),
+    (
+        PorosityScheme::CentreCount,
+        Interpolation::Cell,
+        Formulation::PressureGradient,
+        0x0822_5a83_b7d0_279c,
+    ),
+    (
+        PorosityScheme::CentreCount,
+        Interpolation::Linear,
+        Formulation::Seed,
+        0x285f_e476_913f_13d7,
+    ),
+    (
+        PorosityScheme::CentreCount,
+        Interpolation::Linear,
+        Formulation::PressureGradient,
+        0xa2bf_ca07_b40c_9e71,
+    ),
+    (
+        PorosityScheme::CloudInCell,
+        Interpolation::Cell,
+        Formulation::Seed,
+        0xfa7d_6b44_e71e_0142,
+    ),
+    (
+        PorosityScheme::CloudInCell,
+        Interpolation::Cell,
+        Formulation::PressureGradient,
+        0x5465_3ff1_cea1_4e74,
+    ),
+    (
+        PorosityScheme::CloudInCell,
+        Interpolation::Linear,
+        Formulation::Seed,
+        0x1089_cc09_08fc_5ecd,
+    ),
+    (
+        PorosityScheme::CloudInCell,
+        Interpolation::Linear,
+        Formulation::PressureGradient,
+        0x9ece_96c5_7c19_ea4b,
+    ),
+];
+
+#[test]
+fn coupling_bits_are_pinned() {
+    let grid = Grid::planar(15, 45, 0.15, 0.9, 0.004).unwrap();
+    let gas = developed_gas(grid);
+    let p = scattered(600, 7);
+    let mut wrong = Vec::new();
+    for (porosity, interpolation, formulation, golden) in GOLDEN {
+        let settings = CouplingSettings {
+            porosity,
+            interpolation,
+            formulation,
+            ..Default::default()
+        };
+        let h = coupling_hash(grid, &gas, &p, settings);
+        if h != golden {
+            wrong.push(format!(
+                "{porosity:?}/{interpolation:?}/{formulation:?}: {h:#018x}, pinned {golden:#018x}"
+            ));
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "coupling bits changed:\n{}",
+        wrong.join("\n")
+    );
+}
