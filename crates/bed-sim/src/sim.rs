@@ -2,7 +2,7 @@
 
 use crate::bed::{measure, settle};
 use crate::{Scene, SimError};
-use coupling::{Coupler, Formulation, ParticleFluid};
+use coupling::{Coupler, Formulation, ParticleFluid, Stencils};
 use dem_contact::{Par, Particles, Wall, World, WorldSettings};
 use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, PressureForm, Top};
 
@@ -97,6 +97,8 @@ pub struct Simulation {
     world: World,
     gas: GasSolver,
     coupler: Coupler,
+    /// The particles' coupling stencils, rebuilt once per fluid step (the DEM moves them).
+    stencils: Stencils,
     eps: Vec<f64>,
     pf: ParticleFluid,
     ex: Exchange,
@@ -211,7 +213,8 @@ impl Simulation {
         let mut gas = GasSolver::try_new(grid, settings, bc)?;
         let coupler = Coupler::try_new(grid, scene.coupling)?;
         let mut eps = vec![1.0; grid.cells()];
-        coupler.porosity(world.particles(), &mut eps);
+        let mut stencils = Stencils::new();
+        coupler.porosity_with(&mut stencils, world.particles(), &mut eps)?;
         gas.set_porosity(&eps)?;
         let n = world.particles().len();
         let mut sim = Self {
@@ -219,6 +222,7 @@ impl Simulation {
             world,
             gas,
             coupler,
+            stencils,
             eps,
             pf: ParticleFluid::default(),
             ex: Exchange::none(grid.cells()),
@@ -228,21 +232,23 @@ impl Simulation {
             steps: 0,
             par,
         };
-        sim.update_drag();
+        sim.update_drag()?;
         Ok(sim)
     }
 
     /// Drag on the particles from the current gas and particle state, held over the
     /// next DEM sub-steps.
-    fn update_drag(&mut self) {
+    fn update_drag(&mut self) -> Result<(), SimError> {
         let p = self.world.particles();
+        let st = &mut self.stencils;
         self.coupler
-            .particle_fluid(&self.gas, &self.eps, p, &mut self.pf);
+            .particle_fluid_with(st, &self.gas, &self.eps, p, &mut self.pf)?;
         self.coupler
-            .forces(&self.gas, &self.pf, p, &mut self.forces);
+            .forces_with(st, &self.gas, &self.pf, p, &mut self.forces)?;
         self.world
             .external_forces_mut()
             .copy_from_slice(&self.forces);
+        Ok(())
     }
 
     /// One fluid step: porosity and exchange from the particles, one gas step, the drag
@@ -251,10 +257,19 @@ impl Simulation {
         let dt = self.scene.time.fluid_dt;
         {
             let p = self.world.particles();
-            self.coupler.porosity(p, &mut self.eps);
-            self.coupler
-                .particle_fluid(&self.gas, &self.eps, p, &mut self.pf);
-            self.coupler.exchange(&self.gas, &self.pf, p, &mut self.ex);
+            let st = &mut self.stencils;
+            let coupled = self
+                .coupler
+                .porosity_with(st, p, &mut self.eps)
+                .and_then(|_| {
+                    self.coupler
+                        .particle_fluid_with(st, &self.gas, &self.eps, p, &mut self.pf)
+                })
+                .and_then(|_| {
+                    self.coupler
+                        .exchange_with(st, &self.gas, &self.pf, p, &mut self.ex)
+                });
+            coupled.map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
         }
         if let Some(c) = self.ex.implicit.iter().position(|a| !a.is_finite()) {
             return Err(SimError::NonFinite {
@@ -273,7 +288,8 @@ impl Simulation {
             self.gas.step(dt, &self.eps, &self.ex)
         };
         let report = report.map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
-        self.update_drag();
+        self.update_drag()
+            .map_err(|e| SimError::at(self.steps, self.t, e))?;
         if let Some(i) = self
             .forces
             .iter()

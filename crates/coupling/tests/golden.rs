@@ -1,10 +1,11 @@
 //! Golden hashes of the coupling: the bits of the porosity, the per-particle fluid
 //! state, the forces and the exchange for 600 scattered moving particles in the seed's
 //! 15 x 45 grid with a developed gas field, for every porosity scheme, interpolation
-//! and formulation. A refactor of the coupling must leave every hash unchanged.
+//! and formulation, through the plain calls and through the `*_with` calls sharing one
+//! set of stencils. A refactor of the coupling must leave every hash unchanged.
 
 use coupling::{
-    Coupler, CouplingSettings, Formulation, Interpolation, ParticleFluid, PorosityScheme,
+    Coupler, CouplingSettings, Formulation, Interpolation, ParticleFluid, PorosityScheme, Stencils,
 };
 use dem_contact::Particles;
 use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, Inlet, Top};
@@ -76,19 +77,50 @@ fn coupling_hash(grid: Grid, gas: &GasSolver, p: &Particles, settings: CouplingS
     let c = Coupler::try_new(grid, settings).unwrap();
     let n = grid.cells();
     let mut eps = vec![0.0; n];
-    c.porosity(p, &mut eps);
+    c.porosity(p, &mut eps).unwrap();
     let mut pf = ParticleFluid::default();
-    c.particle_fluid(gas, &eps, p, &mut pf);
+    c.particle_fluid(gas, &eps, p, &mut pf).unwrap();
     let mut ex = Exchange::none(n);
-    c.exchange(gas, &pf, p, &mut ex);
+    c.exchange(gas, &pf, p, &mut ex).unwrap();
     let mut f = vec![[0.0; 3]; p.len()];
-    c.forces(gas, &pf, p, &mut f);
+    c.forces(gas, &pf, p, &mut f).unwrap();
+    hash(&eps, &pf, &f, &ex)
+}
+
+/// The hash of the same calls through the `*_with` forms sharing one [`Stencils`], in
+/// a time loop's order: porosity, particle fluid state and exchange, then the particle
+/// fluid state again and the forces.
+fn coupling_hash_with(
+    grid: Grid,
+    gas: &GasSolver,
+    p: &Particles,
+    settings: CouplingSettings,
+) -> u64 {
+    let c = Coupler::try_new(grid, settings).unwrap();
+    let mut st = Stencils::new();
+    let n = grid.cells();
+    let mut eps = vec![0.0; n];
+    c.porosity_with(&mut st, p, &mut eps).unwrap();
+    let mut pf = ParticleFluid::default();
+    c.particle_fluid_with(&mut st, gas, &eps, p, &mut pf)
+        .unwrap();
+    let mut ex = Exchange::none(n);
+    c.exchange_with(&mut st, gas, &pf, p, &mut ex).unwrap();
+    c.particle_fluid_with(&mut st, gas, &eps, p, &mut pf)
+        .unwrap();
+    let mut f = vec![[0.0; 3]; p.len()];
+    c.forces_with(&mut st, gas, &pf, p, &mut f).unwrap();
+    hash(&eps, &pf, &f, &ex)
+}
+
+/// FNV-1a of every result of one fluid step's coupling.
+fn hash(eps: &[f64], pf: &ParticleFluid, f: &[[f64; 3]], ex: &Exchange) -> u64 {
     let mut h = Fnv::new();
-    h.scalars(&eps);
+    h.scalars(eps);
     h.scalars(&pf.k);
     h.vec3(&pf.u_g);
     h.scalars(&pf.eps);
-    h.vec3(&f);
+    h.vec3(f);
     h.scalars(&ex.implicit);
     h.vec3(&ex.explicit);
     h.0
@@ -160,10 +192,13 @@ fn coupling_bits_are_pinned() {
             ..Default::default()
         };
         let h = coupling_hash(grid, &gas, &p, settings);
-        if h != golden {
-            wrong.push(format!(
-                "{porosity:?}/{interpolation:?}/{formulation:?}: {h:#018x}, pinned {golden:#018x}"
-            ));
+        let h_with = coupling_hash_with(grid, &gas, &p, settings);
+        for (form, h) in [("plain", h), ("with stencils", h_with)] {
+            if h != golden {
+                wrong.push(format!(
+                    "{porosity:?}/{interpolation:?}/{formulation:?} {form}: {h:#018x}, pinned {golden:#018x}"
+                ));
+            }
         }
     }
     assert!(

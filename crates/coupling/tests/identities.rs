@@ -59,14 +59,14 @@ fn gas_source_sums_to_the_particle_forces() {
             )
             .unwrap();
             let mut eps = vec![0.0; n];
-            c.porosity(&p, &mut eps);
+            c.porosity(&p, &mut eps).unwrap();
             let mut pf = ParticleFluid::default();
-            c.particle_fluid(&g, &eps, &p, &mut pf);
+            c.particle_fluid(&g, &eps, &p, &mut pf).unwrap();
             let mut f = vec![[0.0; 3]; p.len()];
-            c.forces(&g, &pf, &p, &mut f);
+            c.forces(&g, &pf, &p, &mut f).unwrap();
             let mut ex = Exchange::none(n);
-            c.exchange(&g, &pf, &p, &mut ex);
-            let gas_side = total_exchange(&grid, &g, &ex);
+            c.exchange(&g, &pf, &p, &mut ex).unwrap();
+            let gas_side = total_exchange(&grid, &g, &ex).unwrap();
             for d in 0..2 {
                 let particles: f64 = f.iter().map(|x| x[d]).sum();
                 let scale: f64 = f.iter().map(|x| x[d].abs()).sum();
@@ -109,7 +109,7 @@ fn porosity_of_a_known_packing() {
         )
         .unwrap();
         let mut eps = vec![0.0; grid.cells()];
-        c.porosity(&p, &mut eps);
+        c.porosity(&p, &mut eps).unwrap();
         for j in 1..19 {
             for i in 0..15 {
                 let e = eps[grid.cell(i, j, 0)];

@@ -1,0 +1,372 @@
+//! The [`Coupler`]: porosity, gas state at the particles, forces and exchange.
+
+use crate::error::{self, CouplingError};
+use crate::stencil::{self, Stencils};
+use crate::{
+    CouplingReport, CouplingSettings, Exchange, Formulation, GasSolver, Grid, Interpolation,
+    ParticleFluid, Particles, PorosityScheme,
+};
+use drag_correlations::{DragCorrelation, DragState};
+
+/// The lower and upper face of a cell along each direction.
+type CellFaces = [[usize; 2]; 3];
+
+/// The coupling between a particle set and a gas grid.
+#[derive(Debug, Clone)]
+pub struct Coupler {
+    grid: Grid,
+    settings: CouplingSettings,
+    /// Per cell, the faces its velocity is the mean of (grid only).
+    cell_faces: Vec<CellFaces>,
+}
+
+impl Coupler {
+    /// A coupler for `grid`. Refuses an `eps_min` outside (0, 1).
+    pub fn try_new(grid: Grid, settings: CouplingSettings) -> Result<Self, CouplingError> {
+        if !(settings.eps_min > 0.0 && settings.eps_min < 1.0) {
+            return Err(CouplingError::Parameter {
+                field: "eps_min",
+                value: settings.eps_min,
+                allowed: "(0, 1)",
+            });
+        }
+        let cell_faces = (0..grid.cells())
+            .map(|c| {
+                let ijk = grid.ijk(c);
+                std::array::from_fn(|d| {
+                    let mut hi = ijk;
+                    hi[d] += 1;
+                    if d < grid.dims {
+                        [
+                            grid.face(d, ijk[0], ijk[1], ijk[2]),
+                            grid.face(d, hi[0], hi[1], hi[2]),
+                        ]
+                    } else {
+                        [0, 0]
+                    }
+                })
+            })
+            .collect();
+        Ok(Self {
+            grid,
+            settings,
+            cell_faces,
+        })
+    }
+
+    /// The settings.
+    #[must_use]
+    pub fn settings(&self) -> &CouplingSettings {
+        &self.settings
+    }
+
+    /// The stencils of `p` for this coupler, rebuilt if they are not already; the
+    /// report of the particles outside the grid.
+    fn refresh(&self, st: &mut Stencils, p: &Particles) -> Result<CouplingReport, CouplingError> {
+        error::particles(p)?;
+        let s = &self.settings;
+        st.refresh(&self.grid, s.porosity, s.interpolation, p);
+        Ok(CouplingReport {
+            outside: st.outside(),
+        })
+    }
+
+    /// Calls `f(cell, weight)` for the binning weights of particle `i` (porosity and
+    /// exchange).
+    #[inline]
+    fn bin(&self, st: &Stencils, i: usize, mut f: impl FnMut(usize, f64)) {
+        match self.settings.porosity {
+            PorosityScheme::CentreCount => f(st.cell[i], 1.0),
+            PorosityScheme::CloudInCell => st.cic(i).iter().for_each(|&(c, w)| f(c, w)),
+        }
+    }
+
+    /// Porosity per cell from the particles (eq. 6 with the scheme's weights), floored
+    /// at `eps_min`, into `eps` (one per gas cell). Builds fresh stencils; a time loop
+    /// uses [`Coupler::porosity_with`].
+    pub fn porosity(
+        &self,
+        p: &Particles,
+        eps: &mut [f64],
+    ) -> Result<CouplingReport, CouplingError> {
+        self.porosity_with(&mut Stencils::new(), p, eps)
+    }
+
+    /// [`Coupler::porosity`] with the stencils `st` (rebuilt if not those of `p`).
+    pub fn porosity_with(
+        &self,
+        st: &mut Stencils,
+        p: &Particles,
+        eps: &mut [f64],
+    ) -> Result<CouplingReport, CouplingError> {
+        error::length("eps", eps.len(), self.grid.cells())?;
+        let report = self.refresh(st, p)?;
+        let v_cell = self.grid.cell_volume();
+        eps.iter_mut().for_each(|e| *e = 0.0);
+        for (i, r) in p.radius.iter().enumerate() {
+            let vp = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+            self.bin(st, i, |c, ww| eps[c] += ww * vp);
+        }
+        for e in eps.iter_mut() {
+            *e = (1.0 - *e / v_cell).max(self.settings.eps_min);
+        }
+        Ok(report)
+    }
+
+    /// Gas velocity of cell `c`, the mean of its faces' (as [`GasSolver::cell_velocity`]).
+    #[inline]
+    fn cell_velocity(&self, gas: &GasSolver, c: usize) -> [f64; 3] {
+        let faces = &self.cell_faces[c];
+        let mut v = [0.0; 3];
+        for d in 0..self.grid.dims {
+            let u = gas.velocity(d);
+            v[d] = 0.5 * (u[faces[d][0]] + u[faces[d][1]]);
+        }
+        v
+    }
+
+    /// Gas velocity at `x` (m/s).
+    #[must_use]
+    pub fn gas_velocity(&self, gas: &GasSolver, x: [f64; 3]) -> [f64; 3] {
+        let g = &self.grid;
+        match self.settings.interpolation {
+            Interpolation::Cell => gas.cell_velocity(g.locate(x)),
+            Interpolation::Linear => {
+                let mut u = [0.0; 3];
+                for d in 0..g.dims {
+                    let vel = gas.velocity(d);
+                    stencil::face_weights(g, d, x, |f, ww| u[d] += ww * vel[f]);
+                }
+                u
+            }
+        }
+    }
+
+    /// Gas velocity at particle `i` of the stencils (m/s), as [`Coupler::gas_velocity`].
+    #[inline]
+    fn gas_velocity_of(&self, st: &Stencils, gas: &GasSolver, i: usize) -> [f64; 3] {
+        match self.settings.interpolation {
+            Interpolation::Cell => self.cell_velocity(gas, st.cell[i]),
+            Interpolation::Linear => {
+                let mut u = [0.0; 3];
+                for d in 0..self.grid.dims {
+                    let vel = gas.velocity(d);
+                    for &(f, ww) in st.face(i, d) {
+                        u[d] += ww * vel[f];
+                    }
+                }
+                u
+            }
+        }
+    }
+
+    /// Porosity at `x`, from the cell values `eps`.
+    #[must_use]
+    pub fn porosity_at(&self, eps: &[f64], x: [f64; 3]) -> f64 {
+        let g = &self.grid;
+        match self.settings.interpolation {
+            Interpolation::Cell => eps[g.locate(x)],
+            Interpolation::Linear => {
+                let mut w = [(0usize, 0.0); 8];
+                let mut m = 0;
+                stencil::cell_weights(g, x, |c, ww| {
+                    w[m] = (c, ww);
+                    m += 1;
+                });
+                w[..m].iter().map(|&(c, ww)| ww * eps[c]).sum()
+            }
+        }
+    }
+
+    /// Porosity at particle `i` of the stencils, as [`Coupler::porosity_at`].
+    #[inline]
+    fn porosity_of(&self, st: &Stencils, eps: &[f64], i: usize) -> f64 {
+        match self.settings.interpolation {
+            Interpolation::Cell => eps[st.cell[i]],
+            Interpolation::Linear => st.cic(i).iter().map(|&(c, ww)| ww * eps[c]).sum(),
+        }
+    }
+
+    /// `K_i`, the gas velocity and the porosity at every particle (eq. 8's
+    /// coefficient), for gas density `rho` and viscosity `mu`, from the cell porosity
+    /// `eps` (one per gas cell); `out` is resized to the particles. In the
+    /// pressure-gradient formulation `K_i` uses `eps_g beta`. Builds fresh stencils; a
+    /// time loop uses [`Coupler::particle_fluid_with`].
+    pub fn particle_fluid(
+        &self,
+        gas: &GasSolver,
+        eps: &[f64],
+        p: &Particles,
+        out: &mut ParticleFluid,
+    ) -> Result<CouplingReport, CouplingError> {
+        self.particle_fluid_with(&mut Stencils::new(), gas, eps, p, out)
+    }
+
+    /// [`Coupler::particle_fluid`] with the stencils `st` (rebuilt if not those of `p`).
+    pub fn particle_fluid_with(
+        &self,
+        st: &mut Stencils,
+        gas: &GasSolver,
+        eps: &[f64],
+        p: &Particles,
+        out: &mut ParticleFluid,
+    ) -> Result<CouplingReport, CouplingError> {
+        error::same_grid(gas.grid(), &self.grid)?;
+        error::length("eps", eps.len(), self.grid.cells())?;
+        let report = self.refresh(st, p)?;
+        let (rho, mu) = (gas.settings().rho, gas.settings().mu);
+        let n = p.len();
+        out.k.resize(n, 0.0);
+        out.u_g.resize(n, [0.0; 3]);
+        out.eps.resize(n, 1.0);
+        for i in 0..n {
+            let ug = self.gas_velocity_of(st, gas, i);
+            let e = self
+                .porosity_of(st, eps, i)
+                .clamp(self.settings.eps_min, 1.0);
+            let v = p.vel[i];
+            let slip =
+                ((ug[0] - v[0]).powi(2) + (ug[1] - v[1]).powi(2) + (ug[2] - v[2]).powi(2)).sqrt();
+            let s = DragState {
+                eps_g: e,
+                slip,
+                d_p: 2.0 * p.radius[i],
+                rho_g: rho,
+                mu_g: mu,
+            };
+            let k = self.settings.drag.force_coefficient(&s);
+            out.k[i] = self.settings.formulation.from_seed(k, e);
+            out.u_g[i] = ug;
+            out.eps[i] = e;
+        }
+        Ok(report)
+    }
+
+    /// The fluid force on each particle into `f` (one per particle), eq. 8 (plus
+    /// `−V_i ∇p` in the pressure-gradient formulation): `f_i = K_i (u_g − v_i)` (N).
+    /// Builds fresh stencils; a time loop uses [`Coupler::forces_with`].
+    pub fn forces(
+        &self,
+        gas: &GasSolver,
+        pf: &ParticleFluid,
+        p: &Particles,
+        f: &mut [[f64; 3]],
+    ) -> Result<CouplingReport, CouplingError> {
+        self.forces_with(&mut Stencils::new(), gas, pf, p, f)
+    }
+
+    /// [`Coupler::forces`] with the stencils `st` (rebuilt if not those of `p`).
+    pub fn forces_with(
+        &self,
+        st: &mut Stencils,
+        gas: &GasSolver,
+        pf: &ParticleFluid,
+        p: &Particles,
+        f: &mut [[f64; 3]],
+    ) -> Result<CouplingReport, CouplingError> {
+        error::same_grid(gas.grid(), &self.grid)?;
+        let report = self.refresh(st, p)?;
+        error::particle_fluid(pf, p)?;
+        error::length("forces", f.len(), p.len())?;
+        let pressure_gradient = self.settings.formulation == Formulation::PressureGradient;
+        for i in 0..p.len() {
+            for d in 0..3 {
+                f[i][d] = pf.k[i] * (pf.u_g[i][d] - p.vel[i][d]);
+            }
+            if pressure_gradient {
+                let gp = self.pressure_gradient_in(gas, st.cell[i]);
+                let vp = 4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3);
+                for d in 0..3 {
+                    f[i][d] -= vp * gp[d];
+                }
+            }
+        }
+        Ok(report)
+    }
+
+    /// Pressure gradient at `x` from the cell pressures (central differences of the
+    /// cell holding `x`, one-sided at walls), Pa/m.
+    #[must_use]
+    pub fn pressure_gradient(&self, gas: &GasSolver, x: [f64; 3]) -> [f64; 3] {
+        self.pressure_gradient_in(gas, self.grid.locate(x))
+    }
+
+    /// Pressure gradient in cell `c` (Pa/m), as [`Coupler::pressure_gradient`].
+    fn pressure_gradient_in(&self, gas: &GasSolver, c: usize) -> [f64; 3] {
+        let g = &self.grid;
+        let ijk = g.ijk(c);
+        let p = gas.pressure();
+        let mut gp = [0.0; 3];
+        for d in 0..g.dims {
+            let mut lo = ijk;
+            let mut hi = ijk;
+            if ijk[d] > 0 {
+                lo[d] -= 1;
+            }
+            if ijk[d] + 1 < g.n[d] {
+                hi[d] += 1;
+            }
+            let span = (hi[d] - lo[d]) as f64 * g.h[d];
+            if span > 0.0 {
+                gp[d] = (p[g.cell(hi[0], hi[1], hi[2])] - p[g.cell(lo[0], lo[1], lo[2])]) / span;
+            }
+        }
+        gp
+    }
+
+    /// The momentum exchange per cell (eq. 7), as the gas solver takes it, into `ex`
+    /// (resized to the gas cells):
+    /// `S_p = Σ_i w_ic K_i (u_g,i − v_i) / V_cell`, `A = Σ_i w_ic K_i / V_cell` and
+    /// `b = A u_c − S_p` with `u_c` the gas cell velocity now, so that the sink equals
+    /// eq. 7 at the current gas velocity while `A` makes it implicit. Builds fresh
+    /// stencils; a time loop uses [`Coupler::exchange_with`].
+    pub fn exchange(
+        &self,
+        gas: &GasSolver,
+        pf: &ParticleFluid,
+        p: &Particles,
+        ex: &mut Exchange,
+    ) -> Result<CouplingReport, CouplingError> {
+        self.exchange_with(&mut Stencils::new(), gas, pf, p, ex)
+    }
+
+    /// [`Coupler::exchange`] with the stencils `st` (rebuilt if not those of `p`).
+    pub fn exchange_with(
+        &self,
+        st: &mut Stencils,
+        gas: &GasSolver,
+        pf: &ParticleFluid,
+        p: &Particles,
+        ex: &mut Exchange,
+    ) -> Result<CouplingReport, CouplingError> {
+        error::same_grid(gas.grid(), &self.grid)?;
+        let report = self.refresh(st, p)?;
+        error::particle_fluid(pf, p)?;
+        let v_cell = self.grid.cell_volume();
+        let n = self.grid.cells();
+        ex.implicit.clear();
+        ex.implicit.resize(n, 0.0);
+        ex.explicit.clear();
+        ex.explicit.resize(n, [0.0; 3]);
+        let (implicit, explicit) = (&mut ex.implicit[..], &mut ex.explicit[..]);
+        for i in 0..p.len() {
+            let k = pf.k[i];
+            let slip: [f64; 3] = std::array::from_fn(|d| pf.u_g[i][d] - p.vel[i][d]);
+            self.bin(st, i, |c, ww| {
+                let kw = ww * k / v_cell;
+                implicit[c] += kw;
+                for d in 0..3 {
+                    // Accumulate S_p here; converted to b below.
+                    explicit[c][d] += kw * slip[d];
+                }
+            });
+        }
+        for c in 0..n {
+            let uc = self.cell_velocity(gas, c);
+            for d in 0..3 {
+                ex.explicit[c][d] = ex.implicit[c] * uc[d] - ex.explicit[c][d];
+            }
+        }
+        Ok(report)
+    }
+}
