@@ -48,29 +48,7 @@ pub fn line(
     y_label: &str,
     xy: &[(f64, f64)],
 ) -> Result<(), CliError> {
-    font();
-    let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let (x0, x1) = bounds(xy.iter().map(|p| p.0));
-    let (y0, y1) = bounds(xy.iter().map(|p| p.1));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(75)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| err(path, e))?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .label_style(("sans-serif", 15))
-        .draw()
-        .map_err(|e| err(path, e))?;
-    chart
-        .draw_series(LineSeries::new(xy.iter().copied(), &BLUE))
-        .map_err(|e| err(path, e))?;
-    root.present().map_err(|e| err(path, e))
+    lines(path, title, x_label, y_label, &[("", xy)])
 }
 
 /// Marks on a pressure-drop plot: where the statistics window starts, its mean and the
@@ -342,7 +320,8 @@ pub fn cell_field(
     colour_bar(&side, path, label, lo, hi, grey)
 }
 
-/// Several labelled line series in one plot, each in its own colour, with a legend.
+/// Labelled line series in one plot: one in blue, several each in its own colour with a
+/// legend.
 pub fn lines(
     path: &Path,
     title: &str,
@@ -356,7 +335,7 @@ pub fn lines(
     let (x0, x1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
     let (y0, y1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
     let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
+        .caption(title, ("sans-serif", 22))
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(75)
@@ -370,12 +349,20 @@ pub fn lines(
         .draw()
         .map_err(|e| err(path, e))?;
     for (k, (name, xy)) in series.iter().enumerate() {
-        let c = Palette99::pick(k).to_rgba();
+        // One series is drawn in blue with no legend; several in the palette's colours.
+        let c = if series.len() == 1 {
+            BLUE.to_rgba()
+        } else {
+            Palette99::pick(k).to_rgba()
+        };
         chart
             .draw_series(LineSeries::new(xy.iter().copied(), c))
             .map_err(|e| err(path, e))?
             .label(*name)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], c));
+    }
+    if series.len() == 1 {
+        return root.present().map_err(|e| err(path, e));
     }
     chart
         .configure_series_labels()

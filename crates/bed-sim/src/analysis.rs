@@ -169,7 +169,7 @@ pub fn frequency_estimate(x: &[f64], dt: f64) -> FrequencyEstimate {
     est.periods = Some(periods);
     if periods < MIN_PERIODS {
         est.note = format!(
-            "the window holds {periods:.1} periods of {f:.2} Hz, fewer than {MIN_PERIODS}: no frequency can be read"
+            "the window holds {periods:.2} periods of {f:.2} Hz, fewer than {MIN_PERIODS}: no frequency can be read"
         );
         return est;
     }
