@@ -67,14 +67,45 @@ pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
 /// Writes `body` to `path` atomically.
 pub(crate) fn write(path: &Path, body: &Body) -> Result<(), SimError> {
     let payload = postcard::to_allocvec(body).expect("a checkpoint serialises");
+    write_atomic_with_pause(path, envelope(MAGIC, VERSION, payload))
+}
+
+/// The file bytes of `payload` under `magic` and `version`, with its checksum.
+fn envelope(magic: &str, version: u32, payload: Vec<u8>) -> Vec<u8> {
     let file = File {
-        magic: MAGIC.into(),
-        version: VERSION,
+        magic: magic.into(),
+        version,
         checksum: fnv1a(&payload),
         payload,
     };
-    let bytes = postcard::to_allocvec(&file).expect("a checkpoint serialises");
-    write_atomic_with_pause(path, bytes)
+    postcard::to_allocvec(&file).expect("a record serialises")
+}
+
+const BED_STATE_MAGIC: &str = "fluidbed-bed-state";
+const BED_STATE_VERSION: u32 = 1;
+
+/// Writes the complete DEM state of a prepared bed to `path` atomically, in the
+/// checkpoint's checksummed layout.
+pub(crate) fn write_bed_state(
+    path: &Path,
+    state: &dem_contact::WorldState,
+) -> Result<(), SimError> {
+    let payload = postcard::to_allocvec(state).expect("a DEM state serialises");
+    write_atomic(path, envelope(BED_STATE_MAGIC, BED_STATE_VERSION, payload))
+}
+
+/// Reads and checks a state written by [`write_bed_state`].
+pub(crate) fn read_bed_state(path: &Path) -> Result<dem_contact::WorldState, SimError> {
+    let payload = read_payload(path, BED_STATE_MAGIC, BED_STATE_VERSION)?;
+    postcard::from_bytes(&payload)
+        .map_err(|e| bad_file(path, format!("not a readable bed state: {e}")))
+}
+
+fn bad_file(path: &Path, what: String) -> SimError {
+    SimError::Io {
+        path: path.display().to_string(),
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, what),
+    }
 }
 
 /// [`write_atomic`], pausing between the write of the temporary file and the rename for
@@ -96,24 +127,32 @@ fn write_atomic_with_pause(path: &Path, bytes: Vec<u8>) -> Result<(), SimError> 
 /// Reads and checks the checkpoint at `path`: its name and version, its checksum, and
 /// its decoding; an error names the file and what is wrong.
 pub(crate) fn read(path: &Path) -> Result<Body, SimError> {
+    let payload = read_payload(path, MAGIC, VERSION)?;
+    postcard::from_bytes(&payload)
+        .map_err(|e| bad_file(path, format!("not a readable checkpoint: {e}")))
+}
+
+/// The checked payload of the file at `path`, which must be a `magic` record of
+/// `version` whose checksum matches.
+fn read_payload(path: &Path, magic: &str, version: u32) -> Result<Vec<u8>, SimError> {
     let bytes = std::fs::read(path).map_err(io_err(path))?;
-    let bad = |what: String| SimError::Io {
-        path: path.display().to_string(),
-        source: std::io::Error::new(std::io::ErrorKind::InvalidData, what),
-    };
-    let unreadable = |e: postcard::Error| bad(format!("not a readable checkpoint: {e}"));
+    let unreadable = |e: postcard::Error| bad_file(path, format!("not a readable {magic}: {e}"));
     let (head, _) = postcard::take_from_bytes::<Header>(&bytes).map_err(unreadable)?;
-    if head.magic != MAGIC || head.version != VERSION {
-        return Err(bad(format!(
-            "checkpoint format {} v{}, this build reads {MAGIC} v{VERSION}",
-            head.magic, head.version
-        )));
+    if head.magic != magic || head.version != version {
+        return Err(bad_file(
+            path,
+            format!(
+                "format {} v{}, this build reads {magic} v{version}",
+                head.magic, head.version
+            ),
+        ));
     }
     let file: File = postcard::from_bytes(&bytes).map_err(unreadable)?;
     if fnv1a(&file.payload) != file.checksum {
-        return Err(bad(
+        return Err(bad_file(
+            path,
             "damaged: its checksum does not match its contents (nothing was changed; resume from an intact copy or start the run again)".into(),
         ));
     }
-    postcard::from_bytes(&file.payload).map_err(unreadable)
+    Ok(file.payload)
 }

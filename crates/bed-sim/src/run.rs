@@ -20,6 +20,9 @@ pub struct PackedBed {
     pub particles: Particles,
     /// Where they came from, e.g. `prepared runs/beds/bed-<key>.csv` or `file bed.csv`.
     pub source: String,
+    /// The complete DEM state of the preparation (contact and wall springs), for a
+    /// scene with `preparation.keep_contacts`; `None` for a bed file (positions only).
+    pub contacts: Option<dem_contact::WorldState>,
 }
 
 struct Logs {
@@ -90,7 +93,14 @@ pub fn run_scene(
     for (i, &id) in packed.id.iter().enumerate() {
         initial_height[id as usize] = packed.pos[i][1];
     }
-    let sim = Simulation::try_new(scene, packed, par)?;
+    let mut source = bed.source;
+    let sim = match bed.contacts {
+        Some(state) if scene.preparation.keep_contacts => {
+            source.push_str(", with its contact springs");
+            Simulation::try_new_with_contacts(scene, state, par)?
+        }
+        _ => Simulation::try_new(scene, packed, par)?,
+    };
     let mut prog = Progress {
         h0: sim.bed_height(),
         h_02: None,
@@ -99,7 +109,7 @@ pub fn run_scene(
         particle_snapshots: Vec::new(),
         gas_snapshots: Vec::new(),
         initial_height,
-        bed_source: bed.source,
+        bed_source: source,
     };
     let logs = match out {
         Some(dir) => {
@@ -481,28 +491,67 @@ fn summarise(scene: &Scene, sim: &Simulation, prog: &Progress, dp: &[f64], wall:
 }
 
 /// The prepared bed of `scene` from `beds_dir`, or prepared now and saved there as
-/// `bed-<key>.csv`, keyed by [`Scene::bed_key`]: every run of that scene starts from the
-/// same bed. Returns the bed and whether it was prepared now.
+/// `bed-<key>.csv` with its complete DEM state as `bed-<key>.state`, keyed by
+/// [`Scene::bed_key`]: every run of that scene starts from the same bed. With
+/// `preparation.keep_contacts`, the state is read too (and a bed saved without one is
+/// prepared again: the same bed, deterministically). Returns the bed and whether it was
+/// prepared now.
 pub fn prepared_bed(
     scene: &Scene,
     beds_dir: &Path,
     par: Par,
 ) -> Result<(PackedBed, bool), SimError> {
     let path = beds_dir.join(format!("bed-{}.csv", scene.bed_key()));
+    let state_path = path.with_extension("state");
     let source = format!("prepared {}", path.display());
-    if path.exists() {
+    let keep = scene.preparation.keep_contacts;
+    if path.exists() && (!keep || state_path.exists()) {
         let particles = read_particles(&path, scene)?;
-        return Ok((PackedBed { particles, source }, false));
+        let contacts = if keep {
+            let state = checkpoint::read_bed_state(&state_path)?;
+            check_state_is_bed(&state, &particles, &state_path)?;
+            Some(state)
+        } else {
+            None
+        };
+        let bed = PackedBed {
+            particles,
+            source,
+            contacts,
+        };
+        return Ok((bed, false));
     }
     let bed = crate::prepare(scene, par)?;
+    std::fs::create_dir_all(beds_dir).map_err(io_err(beds_dir))?;
+    // The state first: a bed file then always has its state beside it.
+    checkpoint::write_bed_state(&state_path, &bed.state)?;
     write_particles(&path, &bed.particles)?;
     Ok((
         PackedBed {
             particles: bed.particles,
             source,
+            contacts: keep.then_some(bed.state),
         },
         true,
     ))
+}
+
+/// Refuses a bed state whose particles are not those of the bed file beside it.
+fn check_state_is_bed(
+    state: &dem_contact::WorldState,
+    particles: &Particles,
+    path: &Path,
+) -> Result<(), SimError> {
+    if in_id_order(state.particles()).pos == particles.pos {
+        return Ok(());
+    }
+    Err(SimError::Io {
+        path: path.display().to_string(),
+        source: std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "its particles are not those of the bed file beside it: delete both to prepare the bed again",
+        ),
+    })
 }
 
 /// A packed bed from a file written by [`write_particles`] (`fluidbed prepare`), checked
@@ -517,5 +566,6 @@ pub fn bed_from_file(path: &Path, scene: &Scene) -> Result<PackedBed, SimError> 
             path.display(),
             checkpoint::fnv1a(&bytes)
         ),
+        contacts: None,
     })
 }

@@ -231,6 +231,22 @@ pub struct PreparationSpec {
     pub t_min: f64,
     /// Latest (s).
     pub t_max: f64,
+    /// Whether the fluidization starts from the complete DEM state the preparation left
+    /// (contact and wall springs, the integrator's accelerations), as one continuous DEM
+    /// run like the seed's, rather than from the particle positions alone (every
+    /// tangential spring reset to zero). A bed read from a file (`--bed`) has
+    /// positions only and starts without springs either way.
+    #[serde(default)]
+    pub keep_contacts: bool,
+}
+
+/// The fields of [`PreparationSpec`] that shape the packed bed (its file key):
+/// `keep_contacts` decides only how the run starts from it.
+#[derive(Serialize)]
+struct PreparationShape {
+    ke_threshold: f64,
+    t_min: f64,
+    t_max: f64,
 }
 
 impl Default for Scene {
@@ -275,6 +291,7 @@ impl Default for Scene {
                 ke_threshold: 1e-7,
                 t_min: 0.2,
                 t_max: 1.5,
+                keep_contacts: false,
             },
             output: OutputSpec::default(),
         }
@@ -429,7 +446,11 @@ impl Scene {
             self.particles,
             self.contact,
             self.dem,
-            self.preparation,
+            PreparationShape {
+                ke_threshold: self.preparation.ke_threshold,
+                t_min: self.preparation.t_min,
+                t_max: self.preparation.t_max,
+            },
         ))
         .expect("serialises");
         let mut h = 0xcbf2_9ce4_8422_2325u64;

@@ -29,6 +29,10 @@ pub struct PreparedBed {
     pub settle_time: f64,
     /// Whether it did before `t_max`.
     pub settled: bool,
+    /// The complete DEM state at the end (particles in the world's order with their
+    /// contact and wall springs), from which [`Simulation::try_new_with_contacts`]
+    /// continues.
+    pub state: dem_contact::WorldState,
 }
 
 fn world_settings(scene: &Scene) -> WorldSettings {
@@ -67,6 +71,7 @@ pub fn prepare(scene: &Scene, par: Par) -> Result<PreparedBed, SimError> {
         particles: in_id_order(world.particles()),
         settle_time,
         settled,
+        state: world.state(),
     })
 }
 
@@ -178,11 +183,38 @@ impl Simulation {
         self.steps
     }
 
-    /// Sets up the gas at rest around the `packed` bed.
+    /// Sets up the gas at rest around the `packed` bed (every contact spring at zero).
     pub fn try_new(scene: &Scene, packed: Particles, par: Par) -> Result<Self, SimError> {
+        Self::try_new_from(scene, packed, None, par)
+    }
+
+    /// Sets up the gas at rest around the bed of `contacts`, the complete DEM state of
+    /// the scene's preparation ([`PreparedBed::state`]): the particles continue with
+    /// their contact and wall springs as if the preparation had gone on.
+    pub fn try_new_with_contacts(
+        scene: &Scene,
+        contacts: dem_contact::WorldState,
+        par: Par,
+    ) -> Result<Self, SimError> {
+        let packed = contacts.particles().clone();
+        Self::try_new_from(scene, packed, Some(contacts), par)
+    }
+
+    fn try_new_from(
+        scene: &Scene,
+        packed: Particles,
+        contacts: Option<dem_contact::WorldState>,
+        par: Par,
+    ) -> Result<Self, SimError> {
         scene.validate()?;
         let mut world = World::try_new(packed, walls(scene), world_settings(scene))?;
         let substeps = set_dem_dt(&mut world, scene)?;
+        if let Some(state) = contacts {
+            world.restore(state)?;
+            // The preparation's step is this scene's only if its fluid step is (the bed
+            // file's key leaves the fluid step out): the run's own, whatever the state's.
+            world.set_dt(scene.time.fluid_dt / substeps as f64)?;
+        }
         let grid = Grid::planar(
             scene.grid.nx,
             scene.grid.ny,

@@ -245,3 +245,41 @@ fn keys_are_set_by_their_dotted_names_and_unknown_ones_are_listed() {
     assert!(s.set("time.t_end", "inf").is_err());
     assert_eq!(s, before, "a refused key leaves the scene as it was");
 }
+
+#[test]
+fn a_prepared_bed_fluidized_with_its_contacts_keeps_its_springs() {
+    // The preparation's tangential springs hold the settled bed (friction 0.3): with
+    // `preparation.keep_contacts` the run starts with every one of them, without it
+    // from zero.
+    let mut s = small_bed(10);
+    s.inlets = vec![Inlet::new(0.025, 0.035, 20.0)];
+    s.preparation.t_min = 0.1;
+    s.preparation.t_max = 0.3;
+    s.preparation.keep_contacts = true;
+    s.validate().unwrap();
+    let bed = prepare(&s, Par::Seq).unwrap();
+    let size = [s.bed.width, s.bed.height, s.bed.thickness];
+    let settings = dem_contact::WorldSettings::new(s.contact, s.dem.dimension);
+    let mut prepared = dem_contact::World::try_new(
+        bed.state.particles().clone(),
+        dem_contact::Wall::boxed([0.0; 3], size),
+        settings,
+    )
+    .unwrap();
+    prepared.restore(bed.state.clone()).unwrap();
+    let springs = prepared.tangential_energy();
+    assert!(springs > 0.0, "the settled bed holds no spring: {springs}");
+    let kept = Simulation::try_new_with_contacts(&s, bed.state.clone(), Par::Seq).unwrap();
+    assert_eq!(kept.world().tangential_energy(), springs);
+    assert_eq!(kept.world().elastic_energy(), prepared.elastic_energy());
+    // Rebuilt from positions, the springs start again from the one step of tangential
+    // slip the first force evaluation records (about 1 % of the settled bed's store).
+    let reset = Simulation::try_new(&s, bed.particles, Par::Seq).unwrap();
+    let fresh = reset.world().tangential_energy();
+    assert!(fresh < 0.05 * springs, "{fresh} J against {springs} J");
+    // And the kept bed runs on.
+    let mut kept = kept;
+    for _ in 0..50 {
+        assert!(kept.step().unwrap().dp.is_finite());
+    }
+}
