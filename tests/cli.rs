@@ -147,8 +147,13 @@ fn run_writes_every_output_and_report_reads_it() {
         assert_eq!(text.matches("<DataSet ").count(), 2, "{text}");
     }
     assert!(out.join("checkpoint.bin").exists());
-    // The prepared bed was saved and is reused by the next run.
-    assert_eq!(std::fs::read_dir(&beds).unwrap().count(), 1);
+    // The prepared bed was saved, with its DEM state, and is reused by the next run.
+    let mut saved: Vec<_> = std::fs::read_dir(&beds)
+        .unwrap()
+        .map(|e| e.unwrap().path().extension().unwrap().to_owned())
+        .collect();
+    saved.sort();
+    assert_eq!(saved, ["csv", "state"]);
     // A folder holding a run is not overwritten without --force.
     let o = fluidbed(&args);
     assert!(!o.status.success());

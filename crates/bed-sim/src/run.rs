@@ -321,8 +321,9 @@ fn snapshot(dir: &Path, sim: &Simulation, prog: &mut Progress) -> Result<(), Sim
         &dir.join(&pf),
         sim.world().particles(),
         &prog.initial_height,
+        sim.scene().output.vtk_format,
     )?;
-    write_gas_vti(&dir.join(&gf), sim.gas())?;
+    write_gas_vti(&dir.join(&gf), sim.gas(), sim.scene().output.vtk_format)?;
     prog.particle_snapshots.push((sim.time(), pf));
     prog.gas_snapshots.push((sim.time(), gf));
     write_pvd(&dir.join(layout::PARTICLES_PVD), &prog.particle_snapshots)?;

@@ -62,10 +62,15 @@ pub struct OutputSpec {
     pub flush_every: u64,
     /// Bed time between ParaView snapshots (s): `vtk/particles_*.vtp` and
     /// `vtk/gas_*.vti`, collected in `particles.pvd` and `gas.pvd`; 0 writes none.
-    /// About 0.42 MB per snapshot (particles and gas) of the seed's bed; at the default
-    /// interval, with the checkpoints, 0.5 % of the run time (docs/performance.md).
+    /// About 0.28 MB per snapshot (particles and gas) of the seed's bed in binary, 0.44 MB
+    /// in ASCII; at the default interval, with the checkpoints, 0.5 % of the run time
+    /// (docs/performance.md).
     #[serde(default = "default_vtk_every")]
     pub vtk_every: f64,
+    /// How the snapshots' data arrays are written: `binary` (base64 of the raw values,
+    /// exact) or `ascii` (shortest exact text).
+    #[serde(default)]
+    pub vtk_format: crate::vtk::VtkFormat,
     /// Bed time between checkpoints (s), from which `fluidbed run --resume` continues
     /// bit for bit; 0 writes none (a final one is still written). About 1.5 MB each for
     /// the seed's bed, written atomically over the previous one.
@@ -98,6 +103,7 @@ impl Default for OutputSpec {
             diagnostics_every: 100,
             flush_every: 1000,
             vtk_every: default_vtk_every(),
+            vtk_format: crate::vtk::VtkFormat::default(),
             checkpoint_every: default_checkpoint_every(),
             probes: Vec::new(),
             probe_every: default_probe_every(),
