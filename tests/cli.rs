@@ -146,6 +146,32 @@ fn run_writes_every_output_and_report_reads_it() {
         let text = std::fs::read_to_string(out.join(pvd)).unwrap();
         assert_eq!(text.matches("<DataSet ").count(), 2, "{text}");
     }
+    // The time-averaged fields over 0.01-0.05 s: a porosity in (0, 1] everywhere, the
+    // jet's cells the fastest gas, and particle velocities where particles were.
+    let avg = out.join("averages.vti");
+    let get = |name| fluidbed::sim::vtk::read_array(&avg, name).unwrap();
+    let (eps, u_g, u_p, n_p) = (
+        get("eps_g"),
+        get("u_g"),
+        get("u_p"),
+        get("particle_samples"),
+    );
+    assert_eq!(
+        (eps.len(), u_g.len(), u_p.len(), n_p.len()),
+        (90, 270, 270, 90)
+    );
+    assert!(eps.iter().all(|&e| e > 0.0 && e <= 1.0), "{eps:?}");
+    // 401 samples (every 10 steps from step 1000 at 0.01 s to 5000) of 300 particles.
+    assert_eq!(n_p.iter().sum::<f64>(), 401.0 * 300.0);
+    let fastest = (0..90).max_by(|&a, &b| u_g[3 * a + 1].total_cmp(&u_g[3 * b + 1]));
+    assert_eq!(
+        fastest.map(|c| c % 6),
+        Some(2),
+        "the jet's column (x 0.025-0.035 m)"
+    );
+    for c in 0..90 {
+        assert_eq!(u_p[3 * c].is_nan(), n_p[c] == 0.0, "cell {c}");
+    }
     assert!(out.join("checkpoint.bin").exists());
     // The prepared bed was saved, with its DEM state, and is reused by the next run.
     let mut saved: Vec<_> = std::fs::read_dir(&beds)
@@ -184,6 +210,7 @@ fn run_writes_every_output_and_report_reads_it() {
         "bed_height",
         "snapshot_0",
         "snapshot_1",
+        "averages",
     ] {
         let bytes = std::fs::read(out.join(format!("report/{png}.png"))).unwrap();
         assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n") && bytes.len() > 1000);
@@ -223,7 +250,7 @@ fn run_writes_every_output_and_report_reads_it() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("v1, this build reads fluidbed-checkpoint v4"),
+        err.contains("v1, this build reads fluidbed-checkpoint v5"),
         "{err}"
     );
     std::fs::remove_dir_all(&dir).ok();
@@ -366,6 +393,7 @@ fn a_killed_run_resumes_bit_for_bit() {
         "probes.csv",
         "final_particles.csv",
         "particles.pvd",
+        "averages.vti",
     ] {
         let (a, b) = (
             std::fs::read(whole.join(f)).unwrap(),

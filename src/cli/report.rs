@@ -257,8 +257,9 @@ fn gas_file(dir: &Path, time: f64) -> Result<Option<PathBuf>, CliError> {
         .map(|(_, f)| dir.join(f)))
 }
 
-/// The porosity field with gas velocity arrows of a gas snapshot (as the seed's Fig. 6).
-fn gas_picture(png: &Path, vti: &Path, time: f64, sc: &bed_sim::Scene) -> Result<(), CliError> {
+/// The porosity field with gas velocity arrows of a gas snapshot or of the time-averaged
+/// fields (as the seed's Fig. 6), titled by `when`.
+fn gas_picture(png: &Path, vti: &Path, when: &str, sc: &bed_sim::Scene) -> Result<(), CliError> {
     let get = |name| bed_sim::vtk::read_array(vti, name).map_err(CliError::Sim);
     let (eps, u) = (get("eps_g")?, get("u_g")?);
     let (nx, ny) = (sc.grid.nx, sc.grid.ny);
@@ -275,7 +276,7 @@ fn gas_picture(png: &Path, vti: &Path, time: f64, sc: &bed_sim::Scene) -> Result
     let top = arrows.iter().map(|&(a, b)| a.hypot(b)).fold(0.0, f64::max);
     plot::cell_field(
         png,
-        &format!("eps_g, u_g (max {top:.1} m/s), t = {time:.3} s"),
+        &format!("eps_g, u_g (max {top:.1} m/s), {when}"),
         (nx, ny),
         (sc.bed.width, sc.bed.height),
         &eps,
@@ -348,6 +349,15 @@ fn draw(
             figures.push(("Bed height", "report/bed_height.png".into()));
         }
     }
+    let averages = a.dir.join(bed_sim::layout::AVERAGES);
+    if let (true, Some(sm)) = (averages.exists(), summary.as_ref()) {
+        let when = format!(
+            "mean over {:.2}-{:.2} s",
+            sm.scene.time.t_startup, sm.scene.time.t_end
+        );
+        gas_picture(&dir.join("averages.png"), &averages, &when, &sm.scene)?;
+        figures.push(("Time-averaged gas", "report/averages.png".into()));
+    }
     let pvd = a.dir.join("particles.pvd");
     if let (Some(sm), true) = (&summary, pvd.exists()) {
         let entries = bed_sim::vtk::read_pvd(&pvd).map_err(CliError::Sim)?;
@@ -376,7 +386,12 @@ fn draw(
             figures.push(("Snapshot", format!("report/{png}")));
             if let Some(gas) = gas_file(a.dir, *time)? {
                 let png = format!("gas_{k}.png");
-                gas_picture(&dir.join(&png), &gas, *time, &sm.scene)?;
+                gas_picture(
+                    &dir.join(&png),
+                    &gas,
+                    &format!("t = {time:.3} s"),
+                    &sm.scene,
+                )?;
                 figures.push(("Gas", format!("report/{png}")));
             }
         }

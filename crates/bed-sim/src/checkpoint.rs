@@ -12,8 +12,9 @@ use crate::{SimError, SimState};
 use std::path::Path;
 
 const MAGIC: &str = "fluidbed-checkpoint";
-/// 4: checksummed payload, the run's bed source and the probes' log length recorded.
-const VERSION: u32 = 4;
+/// 5: checksummed payload, the run's bed source, the probes' log length and the
+/// time-averaged fields' sums recorded.
+const VERSION: u32 = 5;
 
 /// Where a run stands besides the simulation state: what its outputs hold.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -31,6 +32,8 @@ pub(crate) struct Progress {
     pub initial_height: Vec<f64>,
     /// Where the packed bed came from.
     pub bed_source: String,
+    /// The time-averaged fields' sums so far.
+    pub averages: crate::averages::FieldAverages,
 }
 
 /// The leading fields of every version, read first.

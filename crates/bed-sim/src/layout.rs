@@ -22,6 +22,8 @@ pub const SUMMARY: &str = "summary.json";
 pub const PARTICLES_PVD: &str = "particles.pvd";
 /// ParaView collection of the gas snapshots.
 pub const GAS_PVD: &str = "gas.pvd";
+/// The time-averaged fields of the statistics window, at the end.
+pub const AVERAGES: &str = "averages.vti";
 /// Folder of the snapshots.
 pub const VTK_DIR: &str = "vtk";
 /// `fluidbed report`'s Markdown and its plots.
@@ -31,7 +33,7 @@ pub const REPORT_DIR: &str = "report";
 
 /// Every file or folder a run (or its report) may leave, including the temporary
 /// files of atomic writes.
-pub const RUN_FILES: [&str; 15] = [
+pub const RUN_FILES: [&str; 17] = [
     SCENE,
     PRESSURE_DROP,
     DIAGNOSTICS,
@@ -45,6 +47,8 @@ pub const RUN_FILES: [&str; 15] = [
     PARTICLES_PVD,
     GAS_PVD,
     VTK_DIR,
+    AVERAGES,
+    "averages.tmp",
     REPORT_MD,
     REPORT_DIR,
 ];

@@ -42,6 +42,7 @@
 //! details.
 
 pub mod analysis;
+mod averages;
 pub mod bed;
 mod checkpoint;
 pub mod cost;
@@ -55,6 +56,7 @@ mod sim;
 mod validate;
 pub mod vtk;
 
+pub use averages::{FieldAverages, FieldMeans};
 pub use coupling::{CouplingError, CouplingSettings, Formulation, Interpolation, PorosityScheme};
 pub use dem_contact::{ContactLaw, DemError, Dimension, Integrator, Par, Particles, World};
 pub use drag_correlations::DragModel;

@@ -1,6 +1,7 @@
 //! Running a scene to its end with output files, and resuming a stopped run.
 
 use crate::analysis::{frequency_estimate, mean_std};
+use crate::averages::FieldAverages;
 use crate::checkpoint::{self, Body, Progress};
 use crate::io::{
     CsvLog, Summary, io_err, read_particles, time_decimals, write_atomic, write_particles,
@@ -110,6 +111,7 @@ pub fn run_scene(
         gas_snapshots: Vec::new(),
         initial_height,
         bed_source: source,
+        averages: FieldAverages::new(sim.gas().grid().cells()),
     };
     let logs = match out {
         Some(dir) => {
@@ -393,6 +395,10 @@ fn drive(
             }
         };
         dp.push(d.dp);
+        let average = scene.output.average_every;
+        if average > 0 && k.is_multiple_of(average) && d.t >= scene.time.t_startup - 0.5 * dt {
+            prog.averages.add(&sim);
+        }
         if prog.h_02.is_none() && d.t >= 0.2 - 0.5 * dt {
             prog.h_02 = Some(sim.bed_height() / prog.h0 - 1.0);
         }
@@ -440,6 +446,10 @@ fn drive(
     if let Some(dir) = out {
         let p = sim.world().particles();
         write_particles(&dir.join(layout::FINAL_PARTICLES), &in_id_order(p))?;
+        if let Some(means) = prog.averages.means() {
+            let format = scene.output.vtk_format;
+            means.write_vti(&dir.join(layout::AVERAGES), sim.gas().grid(), format)?;
+        }
         write_summary(&dir.join(layout::SUMMARY), &summary)?;
     }
     Ok(summary)

@@ -83,6 +83,11 @@ pub struct OutputSpec {
     /// Fluid steps between rows of `probes.csv`.
     #[serde(default = "default_probe_every")]
     pub probe_every: u64,
+    /// Fluid steps between the samples of the time-averaged fields (`averages.vti`:
+    /// mean porosity, gas velocity and particle velocity per cell over the statistics
+    /// window, from `time.t_startup`); 0 averages nothing.
+    #[serde(default = "default_probe_every")]
+    pub average_every: u64,
 }
 
 fn default_probe_every() -> u64 {
@@ -107,6 +112,7 @@ impl Default for OutputSpec {
             checkpoint_every: default_checkpoint_every(),
             probes: Vec::new(),
             probe_every: default_probe_every(),
+            average_every: default_probe_every(),
         }
     }
 }
