@@ -10,6 +10,7 @@ impl GasSolver {
     /// neighbour coefficients of every unknown face, per unit volume.
     pub(super) fn assemble_momentum(&mut self, dt: f64, ex: &Exchange) {
         let g = self.grid;
+        self.stress.refresh(&g, &self.u);
         for d in 0..g.dims {
             let mut conv = std::mem::take(&mut self.conv);
             let mut ext = std::mem::take(&mut self.ext);
@@ -57,42 +58,16 @@ impl GasSolver {
         }
     }
 
-    /// `Σ nb u_nb` of an unknown face of component `d`.
-    #[inline]
-    pub(super) fn neighbour_sum(&self, d: usize, x: &Unknown) -> f64 {
-        let nb = &self.nb[d][x.f];
-        let u = &self.u[d];
-        let mut s = nb[0] * u[x.nbf[0]] + nb[1] * u[x.nbf[1]];
-        s += nb[2] * u[x.nbf[2]] + nb[3] * u[x.nbf[3]];
-        if self.grid.dims == 3 {
-            s += nb[4] * u[x.nbf[4]] + nb[5] * u[x.nbf[5]];
-        }
-        s
-    }
-
-    /// The pressure-gradient term `G (p_hi − p_lo)/δ` at an unknown face.
-    #[inline]
-    pub(super) fn grad_p(&self, d: usize, x: &Unknown) -> f64 {
-        let gp = if x.hi == usize::MAX {
-            (x.p_out - self.p[x.lo]) / (0.5 * self.grid.h[d])
-        } else {
-            (self.p[x.hi] - self.p[x.lo]) / self.grid.h[d]
-        };
-        match self.settings.pressure_form {
-            PressureForm::Gradient => gp,
-            PressureForm::PorosityWeighted => self.por.face(d, x.f) * gp,
-        }
-    }
-
     /// Gauss–Seidel on `a_P u − Σ nb u_nb = b − G ∂p` (old pressure), in face order,
     /// to a relative change of 1e-10 (the correctors re-evaluate the neighbour sums).
     pub(super) fn predictor(&mut self) -> usize {
         let g = self.grid;
         // `b − G ∂p` is fixed over the sweeps; `hs` is free until the first corrector.
         for d in 0..g.dims {
-            for k in 0..self.unknown[d].len() {
-                let x = self.unknown[d][k];
-                self.hs[d][x.f] = self.b[d][x.f] - self.grad_p(d, &x);
+            for x in &self.unknown[d] {
+                let eps_f = self.por.face(d, x.f);
+                let gp = grad_p(&self.p, eps_f, x, g.h[d], self.settings.pressure_form);
+                self.hs[d][x.f] = self.b[d][x.f] - gp;
             }
         }
         let mut sweeps = 0;
@@ -101,12 +76,12 @@ impl GasSolver {
             let mut change = 0.0f64;
             let mut scale = 1e-30f64;
             for d in 0..g.dims {
-                for k in 0..self.unknown[d].len() {
-                    let x = self.unknown[d][k];
-                    let new = (self.hs[d][x.f] + self.neighbour_sum(d, &x)) / self.a_p[d][x.f];
-                    change = change.max((new - self.u[d][x.f]).abs());
+                let (hs, a_p, nb, u) = (&self.hs[d], &self.a_p[d], &self.nb[d], &mut self.u[d]);
+                for x in &self.unknown[d] {
+                    let new = (hs[x.f] + neighbour_sum(&nb[x.f], u, x, g.dims == 3)) / a_p[x.f];
+                    change = change.max((new - u[x.f]).abs());
                     scale = scale.max(new.abs());
-                    self.u[d][x.f] = new;
+                    u[x.f] = new;
                 }
             }
             if change <= 1e-10 * scale {
@@ -114,5 +89,33 @@ impl GasSolver {
             }
         }
         sweeps
+    }
+}
+
+/// `Σ nb u_nb` of the unknown face `x` with neighbour coefficients `nb`, over the
+/// velocities `u` of its component (six neighbours in 3D, four in 2D).
+#[inline]
+pub(super) fn neighbour_sum(nb: &[f64; 6], u: &[f64], x: &Unknown, spatial: bool) -> f64 {
+    let mut s = nb[0] * u[x.nbf[0]] + nb[1] * u[x.nbf[1]];
+    s += nb[2] * u[x.nbf[2]] + nb[3] * u[x.nbf[3]];
+    if spatial {
+        s += nb[4] * u[x.nbf[4]] + nb[5] * u[x.nbf[5]];
+    }
+    s
+}
+
+/// The pressure-gradient term `G (p_hi − p_lo)/δ` at the unknown face `x` of a
+/// component with cell size `h` (m) and face porosity `eps_f`, for the cell pressures
+/// `p`: `δ = h`, or `h/2` to the boundary pressure at an outlet.
+#[inline]
+pub(super) fn grad_p(p: &[f64], eps_f: f64, x: &Unknown, h: f64, form: PressureForm) -> f64 {
+    let gp = if x.hi == usize::MAX {
+        (x.p_out - p[x.lo]) / (0.5 * h)
+    } else {
+        (p[x.hi] - p[x.lo]) / h
+    };
+    match form {
+        PressureForm::Gradient => gp,
+        PressureForm::PorosityWeighted => eps_f * gp,
     }
 }

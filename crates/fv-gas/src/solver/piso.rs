@@ -1,6 +1,7 @@
 //! The PISO corrector: the pressure equation from continuity, and the velocity update.
 
 use super::GasSolver;
+use super::momentum::{grad_p, neighbour_sum};
 use crate::{GasError, PressureForm};
 
 impl GasSolver {
@@ -9,19 +10,27 @@ impl GasSolver {
     pub(super) fn correct(&mut self, dt: f64) -> Result<(), GasError> {
         let g = self.grid;
         for d in 0..g.dims {
-            for k in 0..self.unknown[d].len() {
-                let x = self.unknown[d][k];
-                self.hs[d][x.f] = (self.b[d][x.f] + self.neighbour_sum(d, &x)) / self.a_p[d][x.f];
+            let (hs, b, a_p, nb, u) = (
+                &mut self.hs[d],
+                &self.b[d],
+                &self.a_p[d],
+                &self.nb[d],
+                &self.u[d],
+            );
+            for x in &self.unknown[d] {
+                hs[x.f] = (b[x.f] + neighbour_sum(&nb[x.f], u, x, g.dims == 3)) / a_p[x.f];
             }
         }
         self.assemble_pressure(dt);
         self.pressure.set(&self.link_coef, &self.diag_extra)?;
         self.p.copy_from_slice(&self.rhs);
         self.pressure.solve(&mut self.p);
+        let form = self.settings.pressure_form;
         for d in 0..g.dims {
-            for k in 0..self.unknown[d].len() {
-                let x = self.unknown[d][k];
-                self.u[d][x.f] = self.hs[d][x.f] - self.grad_p(d, &x) / self.a_p[d][x.f];
+            let (u, hs, a_p) = (&mut self.u[d], &self.hs[d], &self.a_p[d]);
+            for x in &self.unknown[d] {
+                let gp = grad_p(&self.p, self.por.face(d, x.f), x, g.h[d], form);
+                u[x.f] = hs[x.f] - gp / a_p[x.f];
             }
         }
         Ok(())

@@ -1,6 +1,8 @@
 //! The explicit part of the viscous stress divergence (eq. 5 less its Laplacian, which
 //! the momentum matrix carries implicitly). The faces, cells and edges each unknown
-//! face's term reads are found once ([`StressStencils::new`]).
+//! face's term reads are found once ([`StressStencils::new`]); the velocity jumps
+//! across every cell, which the faces on either side of it share, once per step
+//! ([`StressStencils::refresh`]).
 
 use super::GasSolver;
 use super::lattice::Unknown;
@@ -25,6 +27,12 @@ pub(crate) struct StressStencils {
     faces: [Vec<Option<StressStencil>>; 3],
     /// Per axis `e`: the stride of the `e`-face lattice along `e`.
     stride: [usize; 3],
+    /// Per cell and axis `e`: its `e`-face on the low side.
+    cell_low_face: Vec<[usize; 3]>,
+    /// Per cell and axis `e`: `∂u_e/∂x_e` across it (1/s), of the current velocities.
+    jump: Vec<[f64; 3]>,
+    /// Per cell: `∇·u`, the sum of its jumps in axis order (1/s).
+    div: Vec<f64>,
 }
 
 impl StressStencils {
@@ -40,7 +48,42 @@ impl StressStencils {
                 .map(|x| stencil(grid, por, d, x.f))
                 .collect()
         });
-        Self { faces, stride }
+        let cell_low_face = (0..grid.cells())
+            .map(|c| {
+                let [i, j, k] = grid.ijk(c);
+                std::array::from_fn(|e| {
+                    if e < grid.dims {
+                        grid.face(e, i, j, k)
+                    } else {
+                        0
+                    }
+                })
+            })
+            .collect();
+        Self {
+            faces,
+            stride,
+            cell_low_face,
+            jump: vec![[0.0; 3]; grid.cells()],
+            div: vec![0.0; grid.cells()],
+        }
+    }
+
+    /// The jumps and divergence of every cell for the velocities `u`.
+    pub fn refresh(&mut self, grid: &Grid, u: &[Vec<f64>; 3]) {
+        let stride = &self.stride;
+        for ((jump, div), low_face) in self
+            .jump
+            .iter_mut()
+            .zip(&mut self.div)
+            .zip(&self.cell_low_face)
+        {
+            for e in 0..grid.dims {
+                let low = low_face[e];
+                jump[e] = (u[e][low + stride[e]] - u[e][low]) / grid.h[e];
+            }
+            *div = (0..grid.dims).map(|e| jump[e]).sum();
+        }
     }
 }
 
@@ -80,23 +123,19 @@ impl GasSolver {
     /// `∇·(eps mu ∇u_d)` is implicit); 0 at an outlet. On the staggered grid the first
     /// sum is the discrete `∂/∂x_d` of the divergence when `eps` is uniform, so for
     /// uniform porosity and divergence-free flow the whole term vanishes to round-off.
+    /// Reads the cell jumps of the last [`StressStencils::refresh`].
     pub(super) fn explicit_stress(&self, d: usize, k: usize) -> f64 {
-        let Some(st) = self.stress.faces[d][k] else {
+        let Some(st) = &self.stress.faces[d][k] else {
             return 0.0;
         };
         let g = &self.grid;
         let mu = self.settings.mu;
         let stride = &self.stress.stride;
-        // ∂u_e/∂x_e in the cell below (side 0) or above (side 1).
-        let jump = |side: usize, e: usize| -> f64 {
-            let low = st.low_face[side][e];
-            (self.u[e][low + stride[e]] - self.u[e][low]) / g.h[e]
-        };
-        let div = |side: usize| -> f64 { (0..g.dims).map(|e| jump(side, e)).sum() };
         let [clo, chi] = st.cells;
+        let (jump, div) = (&self.stress.jump, &self.stress.div);
         let (ehi, elo) = (self.por.eps[chi], self.por.eps[clo]);
-        let mut t = mu * (ehi * jump(1, d) - elo * jump(0, d)) / g.h[d];
-        t -= 2.0 / 3.0 * mu * (ehi * div(1) - elo * div(0)) / g.h[d];
+        let mut t = mu * (ehi * jump[chi][d] - elo * jump[clo][d]) / g.h[d];
+        t -= 2.0 / 3.0 * mu * (ehi * div[chi] - elo * div[clo]) / g.h[d];
         for e in 0..g.dims {
             if e == d {
                 continue;
