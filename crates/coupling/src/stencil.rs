@@ -259,3 +259,94 @@ fn same_bits(a: &[[f64; 3]], b: &[[f64; 3]]) -> bool {
             .zip(b)
             .all(|(x, y)| (0..3).all(|d| x[d].to_bits() == y[d].to_bits()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The entries a sink receives, in order.
+    fn collect(f: impl FnOnce(&mut dyn FnMut(usize, f64))) -> Vec<(usize, u64)> {
+        let mut v = Vec::new();
+        f(&mut |c, w| v.push((c, w.to_bits())));
+        v
+    }
+
+    fn bits(e: &[Entry]) -> Vec<(usize, u64)> {
+        e.iter().map(|&(c, w)| (c, w.to_bits())).collect()
+    }
+
+    /// Positions along one axis of `n` cells of width `h`: random, beyond both walls,
+    /// on every face and every centre, and not finite.
+    fn coordinates(n: usize, h: f64, next: &mut impl FnMut() -> f64) -> Vec<f64> {
+        let mut v: Vec<f64> = (0..40)
+            .map(|_| (next() * 1.2 - 0.1) * n as f64 * h)
+            .collect();
+        for i in 0..=n {
+            v.push(i as f64 * h);
+            v.push((i as f64 + 0.5) * h);
+        }
+        v.extend([
+            -0.0,
+            -h,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            -f64::INFINITY,
+            f64::NAN,
+        ]);
+        v
+    }
+
+    /// Every particle's stencils equal the single-point weights of its position, bit
+    /// for bit, for both grid kinds and every scheme.
+    #[test]
+    fn stencils_are_the_point_weights() {
+        let mut s = 3u64;
+        let mut next = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let planar = Grid::planar(15, 45, 0.15, 0.9, 0.004).unwrap();
+        let spatial = Grid::spatial([4, 5, 3], [0.04, 0.1, 0.03]).unwrap();
+        for g in [planar, spatial] {
+            let axes: Vec<Vec<f64>> = (0..3)
+                .map(|d| coordinates(g.n[d], g.h[d], &mut next))
+                .collect();
+            let mut p = Particles::default();
+            for _ in 0..3000 {
+                let x: [f64; 3] = std::array::from_fn(|d| {
+                    let a = &axes[d];
+                    a[((next() * a.len() as f64) as usize).min(a.len() - 1)]
+                });
+                p.push([0.0; 3], 0.001, 2700.0).unwrap();
+                *p.pos.last_mut().unwrap() = x;
+            }
+            for porosity in [PorosityScheme::CentreCount, PorosityScheme::CloudInCell] {
+                for interpolation in [Interpolation::Cell, Interpolation::Linear] {
+                    let mut st = Stencils::new();
+                    st.refresh(&g, porosity, interpolation, &p);
+                    let size = g.size();
+                    let outside = p.pos.iter().filter(|&&x| !inside(x, size)).count();
+                    assert_eq!(st.outside(), outside);
+                    for (i, &x) in p.pos.iter().enumerate() {
+                        assert_eq!(st.cell[i], g.locate(x), "cell of {x:?}");
+                        if porosity == PorosityScheme::CloudInCell
+                            || interpolation == Interpolation::Linear
+                        {
+                            let reference = collect(|sink| cell_weights(&g, x, sink));
+                            assert_eq!(bits(st.cic(i)), reference, "cell weights of {x:?}");
+                        }
+                        if interpolation == Interpolation::Linear {
+                            for d in 0..g.dims {
+                                let reference = collect(|sink| face_weights(&g, d, x, sink));
+                                assert_eq!(bits(st.face(i, d)), reference, "face {d} of {x:?}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
