@@ -1,12 +1,14 @@
 //! The [`Coupler`]: porosity, gas state at the particles, forces and exchange.
 
 use crate::error::{self, CouplingError};
-use crate::stencil::{self, Stencils};
+use crate::stencil::{self, CHUNK, Stencils};
 use crate::{
     CouplingReport, CouplingSettings, Exchange, Formulation, GasSolver, Grid, Interpolation,
     ParticleFluid, Particles, PorosityScheme,
 };
+use dem_contact::Par;
 use drag_correlations::{DragCorrelation, DragState};
+use rayon::prelude::*;
 
 /// The lower and upper face of a cell along each direction.
 type CellFaces = [[usize; 2]; 3];
@@ -61,11 +63,16 @@ impl Coupler {
     }
 
     /// The stencils of `p` for this coupler, rebuilt if they are not already; the
-    /// report of the particles outside the grid.
-    fn refresh(&self, st: &mut Stencils, p: &Particles) -> Result<CouplingReport, CouplingError> {
+    /// report of the particles outside the grid. A rebuild runs as `par` says.
+    fn refresh(
+        &self,
+        st: &mut Stencils,
+        p: &Particles,
+        par: Par,
+    ) -> Result<CouplingReport, CouplingError> {
         error::particles(p)?;
         let s = &self.settings;
-        st.refresh(&self.grid, s.porosity, s.interpolation, p);
+        st.refresh(&self.grid, s.porosity, s.interpolation, p, par);
         Ok(CouplingReport {
             outside: st.outside(),
         })
@@ -99,8 +106,21 @@ impl Coupler {
         p: &Particles,
         eps: &mut [f64],
     ) -> Result<CouplingReport, CouplingError> {
+        self.porosity_par(st, p, eps, Par::Seq)
+    }
+
+    /// [`Coupler::porosity_with`] with a stencil rebuild run as `par` says; the
+    /// deposition onto the cells stays serial in particle order (its sums would change
+    /// with the order), so the result is the same bits for any `par`.
+    pub fn porosity_par(
+        &self,
+        st: &mut Stencils,
+        p: &Particles,
+        eps: &mut [f64],
+        par: Par,
+    ) -> Result<CouplingReport, CouplingError> {
         error::length("eps", eps.len(), self.grid.cells())?;
-        let report = self.refresh(st, p)?;
+        let report = self.refresh(st, p, par)?;
         let v_cell = self.grid.cell_volume();
         eps.iter_mut().for_each(|e| *e = 0.0);
         for (i, r) in p.radius.iter().enumerate() {
@@ -151,9 +171,7 @@ impl Coupler {
                 let mut u = [0.0; 3];
                 for d in 0..self.grid.dims {
                     let vel = gas.velocity(d);
-                    for &(f, ww) in st.face(i, d) {
-                        u[d] += ww * vel[f];
-                    }
+                    st.for_face(&self.grid, i, d, |f, ww| u[d] += ww * vel[f]);
                 }
                 u
             }
@@ -211,35 +229,81 @@ impl Coupler {
         p: &Particles,
         out: &mut ParticleFluid,
     ) -> Result<CouplingReport, CouplingError> {
+        self.particle_fluid_par(st, gas, eps, p, out, Par::Seq)
+    }
+
+    /// [`Coupler::particle_fluid_with`] with the per-particle work (and a stencil
+    /// rebuild) run as `par` says: in fixed chunks of particles, each particle's
+    /// results its own, so the same bits for any `par` and thread count.
+    pub fn particle_fluid_par(
+        &self,
+        st: &mut Stencils,
+        gas: &GasSolver,
+        eps: &[f64],
+        p: &Particles,
+        out: &mut ParticleFluid,
+        par: Par,
+    ) -> Result<CouplingReport, CouplingError> {
         error::same_grid(gas.grid(), &self.grid)?;
         error::length("eps", eps.len(), self.grid.cells())?;
-        let report = self.refresh(st, p)?;
-        let (rho, mu) = (gas.settings().rho, gas.settings().mu);
+        let report = self.refresh(st, p, par)?;
         let n = p.len();
         out.k.resize(n, 0.0);
         out.u_g.resize(n, [0.0; 3]);
         out.eps.resize(n, 1.0);
-        for i in 0..n {
+        let st = &*st;
+        let chunk = |start: usize, k: &mut [f64], u_g: &mut [[f64; 3]], e: &mut [f64]| {
+            self.particle_fluid_chunk(st, gas, eps, p, start, k, u_g, e);
+        };
+        match par {
+            Par::Seq => chunk(0, &mut out.k, &mut out.u_g, &mut out.eps),
+            Par::Rayon => out
+                .k
+                .par_chunks_mut(CHUNK)
+                .zip(out.u_g.par_chunks_mut(CHUNK))
+                .zip(out.eps.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(|(c, ((k, u_g), e))| chunk(c * CHUNK, k, u_g, e)),
+        }
+        Ok(report)
+    }
+
+    /// The particle fluid state of the particles from `start` on, one per entry of
+    /// `k`, `u_g` and `e`.
+    #[allow(clippy::too_many_arguments)]
+    fn particle_fluid_chunk(
+        &self,
+        st: &Stencils,
+        gas: &GasSolver,
+        eps: &[f64],
+        p: &Particles,
+        start: usize,
+        k: &mut [f64],
+        u_g: &mut [[f64; 3]],
+        e: &mut [f64],
+    ) {
+        let (rho, mu) = (gas.settings().rho, gas.settings().mu);
+        for j in 0..k.len() {
+            let i = start + j;
             let ug = self.gas_velocity_of(st, gas, i);
-            let e = self
+            let eps_g = self
                 .porosity_of(st, eps, i)
                 .clamp(self.settings.eps_min, 1.0);
             let v = p.vel[i];
             let slip =
                 ((ug[0] - v[0]).powi(2) + (ug[1] - v[1]).powi(2) + (ug[2] - v[2]).powi(2)).sqrt();
             let s = DragState {
-                eps_g: e,
+                eps_g,
                 slip,
                 d_p: 2.0 * p.radius[i],
                 rho_g: rho,
                 mu_g: mu,
             };
-            let k = self.settings.drag.force_coefficient(&s);
-            out.k[i] = self.settings.formulation.from_seed(k, e);
-            out.u_g[i] = ug;
-            out.eps[i] = e;
+            let kd = self.settings.drag.force_coefficient(&s);
+            k[j] = self.settings.formulation.from_seed(kd, eps_g);
+            u_g[j] = ug;
+            e[j] = eps_g;
         }
-        Ok(report)
     }
 
     /// The fluid force on each particle into `f` (one per particle), eq. 8 (plus
@@ -264,24 +328,59 @@ impl Coupler {
         p: &Particles,
         f: &mut [[f64; 3]],
     ) -> Result<CouplingReport, CouplingError> {
+        self.forces_par(st, gas, pf, p, f, Par::Seq)
+    }
+
+    /// [`Coupler::forces_with`] with the per-particle work (and a stencil rebuild) run
+    /// as `par` says: in fixed chunks of particles, the same bits for any `par`.
+    pub fn forces_par(
+        &self,
+        st: &mut Stencils,
+        gas: &GasSolver,
+        pf: &ParticleFluid,
+        p: &Particles,
+        f: &mut [[f64; 3]],
+        par: Par,
+    ) -> Result<CouplingReport, CouplingError> {
         error::same_grid(gas.grid(), &self.grid)?;
-        let report = self.refresh(st, p)?;
+        let report = self.refresh(st, p, par)?;
         error::particle_fluid(pf, p)?;
         error::length("forces", f.len(), p.len())?;
+        let st = &*st;
+        match par {
+            Par::Seq => self.forces_chunk(st, gas, pf, p, 0, f),
+            Par::Rayon => f
+                .par_chunks_mut(CHUNK)
+                .enumerate()
+                .for_each(|(c, f)| self.forces_chunk(st, gas, pf, p, c * CHUNK, f)),
+        }
+        Ok(report)
+    }
+
+    /// The fluid forces on the particles from `start` on, one per entry of `f`.
+    fn forces_chunk(
+        &self,
+        st: &Stencils,
+        gas: &GasSolver,
+        pf: &ParticleFluid,
+        p: &Particles,
+        start: usize,
+        f: &mut [[f64; 3]],
+    ) {
         let pressure_gradient = self.settings.formulation == Formulation::PressureGradient;
-        for i in 0..p.len() {
+        for (j, f) in f.iter_mut().enumerate() {
+            let i = start + j;
             for d in 0..3 {
-                f[i][d] = pf.k[i] * (pf.u_g[i][d] - p.vel[i][d]);
+                f[d] = pf.k[i] * (pf.u_g[i][d] - p.vel[i][d]);
             }
             if pressure_gradient {
                 let gp = self.pressure_gradient_in(gas, st.cell[i]);
                 let vp = 4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3);
                 for d in 0..3 {
-                    f[i][d] -= vp * gp[d];
+                    f[d] -= vp * gp[d];
                 }
             }
         }
-        Ok(report)
     }
 
     /// Pressure gradient at `x` from the cell pressures (central differences of the
@@ -339,8 +438,23 @@ impl Coupler {
         p: &Particles,
         ex: &mut Exchange,
     ) -> Result<CouplingReport, CouplingError> {
+        self.exchange_par(st, gas, pf, p, ex, Par::Seq)
+    }
+
+    /// [`Coupler::exchange_with`] with a stencil rebuild run as `par` says; the
+    /// deposition onto the cells stays serial in particle order, so the same bits for
+    /// any `par`.
+    pub fn exchange_par(
+        &self,
+        st: &mut Stencils,
+        gas: &GasSolver,
+        pf: &ParticleFluid,
+        p: &Particles,
+        ex: &mut Exchange,
+        par: Par,
+    ) -> Result<CouplingReport, CouplingError> {
         error::same_grid(gas.grid(), &self.grid)?;
-        let report = self.refresh(st, p)?;
+        let report = self.refresh(st, p, par)?;
         error::particle_fluid(pf, p)?;
         let v_cell = self.grid.cell_volume();
         let n = self.grid.cells();

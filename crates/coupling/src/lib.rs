@@ -48,7 +48,7 @@ mod error;
 mod stencil;
 
 pub use coupler::Coupler;
-pub use dem_contact::Particles;
+pub use dem_contact::{Par, Particles};
 pub use drag_correlations::{DragModel, Formulation};
 pub use error::CouplingError;
 pub use fv_gas::{Exchange, GasSolver, Grid};

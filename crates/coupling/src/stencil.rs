@@ -3,18 +3,29 @@
 //! call at those positions.
 
 use crate::{Interpolation, PorosityScheme};
-use dem_contact::Particles;
+use dem_contact::{Par, Particles};
 use fv_gas::Grid;
+use rayon::prelude::*;
 
 /// A cell or face index with its weight.
 pub(crate) type Entry = (usize, f64);
 
-/// Bilinear weights along one axis of cell centres: `(cell index along the axis,
-/// weight)` twice.
-fn axis_weights(x: f64, h: f64, n: usize) -> [(usize, f64); 2] {
+/// Particles per rayon task of the per-particle loops: a fixed split, so that the
+/// results do not depend on the thread count (each particle's are its own anyway).
+pub(crate) const CHUNK: usize = 256;
+
+/// The count of a stencil that did not fit its slots (a planar grid's face stencil at
+/// a NaN coordinate, whose unresolved z axis then gives twice the entries): read from
+/// the position with [`face_weights`] instead.
+const DIRECT: u8 = u8::MAX;
+
+/// Bilinear weights along one axis of cell centres, from the position in cell units
+/// `q = x / h`: `(cell index along the axis, weight)` twice.
+#[inline]
+fn axis_weights(q: f64, n: usize) -> [(usize, f64); 2] {
     // Position in cell-centre units; beyond the outermost centres the weight stays in
     // the wall cell (folded back), so the weights always sum to 1.
-    let s = x / h - 0.5;
+    let s = q - 0.5;
     // `!(s > 0)` also catches NaN; a point beyond the last centre (or infinitely far)
     // folds into the last cell without an index overflow.
     if s.is_nan() || s <= 0.0 {
@@ -23,18 +34,23 @@ fn axis_weights(x: f64, h: f64, n: usize) -> [(usize, f64); 2] {
     if s >= (n - 1) as f64 {
         return [(n - 1, 1.0), (n - 1, 0.0)];
     }
-    let i = s as usize;
+    // `s` is in (0, n − 1) here: through `i64` the truncation is the same and
+    // cheaper than the saturating conversion to `usize`.
+    let i = s as i64 as usize;
     let t = s - i as f64;
     [(i, 1.0 - t), (i + 1, t)]
 }
 
-/// Linear weights along the face lattice of axis `e` (faces at `i h`, `i = 0..=n`),
-/// clamped to the outermost faces.
-fn face_axis_weights(x: f64, h: f64, n: usize) -> [(usize, f64); 2] {
-    let s = (x / h).clamp(0.0, n as f64);
+/// Linear weights along the face lattice of an axis (faces at `i h`, `i = 0..=n`), from
+/// `q = x / h`, clamped to the outermost faces.
+#[inline]
+fn face_axis_weights(q: f64, n: usize) -> [(usize, f64); 2] {
+    let s = q.clamp(0.0, n as f64);
     // The lattice has n + 1 faces; the pair starts at most at the last-but-one. `s` is
-    // not negative (or NaN, which casts to 0), so truncation is its floor.
-    let i = (s as usize).min(n - 1);
+    // in [0, n] (or NaN, which casts to 0), so truncation is its floor, the same
+    // through `i64` as to `usize`. The pair's first face is also the index of the cell
+    // holding `x` along the axis (see `build_particle`).
+    let i = (s as i64 as usize).min(n - 1);
     let t = s - i as f64;
     [(i, 1.0 - t), (i + 1, t)]
 }
@@ -62,25 +78,46 @@ fn tensor_weights(
     }
 }
 
+/// [`tensor_weights`] of a planar grid into `out`, returning the count: the z axis is
+/// [`UNRESOLVED`], so its first weight (1) leaves `wx wy` unchanged and its second (0)
+/// gives only zeros, skipped, provided `wx wy` is finite. The caller guarantees that.
+#[inline]
+fn plane_weights(
+    ax: &[(usize, f64); 2],
+    ay: &[(usize, f64); 2],
+    nx: usize,
+    out: &mut [Entry],
+) -> u8 {
+    let out: &mut [Entry; 4] = (&mut out[..4]).try_into().expect("4 slots");
+    let mut m = 0;
+    for &(j, wy) in ay {
+        for &(i, wx) in ax {
+            let ww = wx * wy;
+            // Written unconditionally, kept by counting it: `m` is at most 3 before
+            // each of the four writes, so `m & 3` is `m` and needs no bounds check.
+            out[m & 3] = (i + nx * j, ww);
+            m += usize::from(ww != 0.0);
+        }
+    }
+    m as u8
+}
+
+/// [`tensor_weights`] into `out` (at most 8 entries), returning the count.
+fn spatial_weights(axes: &[[(usize, f64); 2]; 3], nx: usize, ny: usize, out: &mut [Entry]) -> u8 {
+    let mut m = 0;
+    tensor_weights(axes, nx, ny, |c, w| {
+        out[m] = (c, w);
+        m += 1;
+    });
+    m as u8
+}
+
 /// The cell-centre axis weights of `x` along every axis of `g`.
 fn centre_axes(g: &Grid, x: [f64; 3]) -> [[(usize, f64); 2]; 3] {
     let mut axes = [UNRESOLVED; 3];
     for d in 0..g.dims {
-        axes[d] = axis_weights(x[d], g.h[d], g.n[d]);
+        axes[d] = axis_weights(x[d] / g.h[d], g.n[d]);
     }
-    axes
-}
-
-/// The axis weights of the faces normal to `d`: along `d` on the face lattice, along
-/// the other directions the cell-centre weights `centre`.
-fn face_axes(
-    g: &Grid,
-    d: usize,
-    x: [f64; 3],
-    centre: &[[(usize, f64); 2]; 3],
-) -> [[(usize, f64); 2]; 3] {
-    let mut axes = *centre;
-    axes[d] = face_axis_weights(x[d], g.h[d], g.n[d]);
     axes
 }
 
@@ -93,16 +130,9 @@ pub(crate) fn cell_weights(g: &Grid, x: [f64; 3], sink: impl FnMut(usize, f64)) 
 /// `d` on the face lattice, along the other directions between cell centres.
 pub(crate) fn face_weights(g: &Grid, d: usize, x: [f64; 3], sink: impl FnMut(usize, f64)) {
     let nf = g.face_dims(d);
-    tensor_weights(&face_axes(g, d, x, &centre_axes(g, x)), nf[0], nf[1], sink);
-}
-
-/// The cell holding `x`, clamped into the grid: [`Grid::locate`] with the floor of
-/// the (non-negative) cell coordinate taken by truncation, which gives the same cell
-/// (a negative coordinate or NaN casts to 0, as `locate` clamps it) without a call to
-/// the software `floor` per axis.
-fn cell_of(g: &Grid, x: [f64; 3]) -> usize {
-    let ijk: [usize; 3] = std::array::from_fn(|d| ((x[d] / g.h[d]) as usize).min(g.n[d] - 1));
-    ijk[0] + g.n[0] * (ijk[1] + g.n[1] * ijk[2])
+    let mut axes = centre_axes(g, x);
+    axes[d] = face_axis_weights(x[d] / g.h[d], g.n[d]);
+    tensor_weights(&axes, nf[0], nf[1], sink);
 }
 
 /// Whether `x` lies in the box `[0, size]` along every axis (false for NaN).
@@ -118,10 +148,106 @@ struct Key {
     interpolation: Interpolation,
 }
 
+/// Where a particle's stencils lie: every particle has `per_particle` stencils (its
+/// cell weights, then its face weights per velocity component) of `stride` slots each.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+struct Layout {
+    /// Slots per stencil: `2^dims`, the most non-zero weights of a finite position.
+    stride: usize,
+    /// Stencils per particle: 0 (centre count and cell values), 1 (cell weights) or
+    /// `1 + dims` (cell and face weights, for linear interpolation).
+    per_particle: usize,
+}
+
+/// The stencils of one particle, built from its position `x` into its slots `out` and
+/// counts `count` (empty when the layout has none); returns its cell.
+fn build_particle(
+    g: &Grid,
+    layout: Layout,
+    x: [f64; 3],
+    out: &mut [Entry],
+    count: &mut [u8],
+) -> usize {
+    // One division per axis serves the cell, the centre and the face weights alike.
+    let q: [f64; 3] = std::array::from_fn(|d| x[d] / g.h[d]);
+    // The cell holding `x`, clamped into the grid: `Grid::locate` with the floor of the
+    // cell coordinate taken by truncation, `(q as usize).min(n − 1)`, which gives the
+    // same cell (a negative coordinate or NaN casts to 0, as `locate` clamps it). Along
+    // a resolved axis that is the first face of the face-lattice pair: clamping `q` to
+    // [0, n] first changes neither the low side (0) nor the high side (n − 1). An axis
+    // of one cell (z of a planar grid) needs no conversion.
+    let mut faces = [UNRESOLVED; 3];
+    for d in 0..g.dims {
+        faces[d] = face_axis_weights(q[d], g.n[d]);
+    }
+    let ijk: [usize; 3] = std::array::from_fn(|d| {
+        if d < g.dims {
+            faces[d][0].0
+        } else if g.n[d] == 1 {
+            0
+        } else {
+            (q[d] as usize).min(g.n[d] - 1)
+        }
+    });
+    let cell = ijk[0] + g.n[0] * (ijk[1] + g.n[1] * ijk[2]);
+    if layout.per_particle == 0 {
+        return cell;
+    }
+    if g.dims == 2 {
+        build_planar(g, layout, q, &faces, out, count);
+        return cell;
+    }
+    let mut centre = [UNRESOLVED; 3];
+    for d in 0..g.dims {
+        centre[d] = axis_weights(q[d], g.n[d]);
+    }
+    let s = layout.stride;
+    count[0] = spatial_weights(&centre, g.n[0], g.n[1], &mut out[..s]);
+    for d in 0..layout.per_particle - 1 {
+        let mut axes = centre;
+        axes[d] = faces[d];
+        let nx = g.n[0] + usize::from(d == 0);
+        let ny = g.n[1] + usize::from(d == 1);
+        count[1 + d] = spatial_weights(&axes, nx, ny, &mut out[(1 + d) * s..(2 + d) * s]);
+    }
+    cell
+}
+
+/// [`build_particle`]'s stencils on a planar grid, from `q = x / h`, the two axes
+/// written out so that the weights stay in registers.
+fn build_planar(
+    g: &Grid,
+    layout: Layout,
+    q: [f64; 3],
+    faces: &[[(usize, f64); 2]; 3],
+    out: &mut [Entry],
+    count: &mut [u8],
+) {
+    let [nx, ny] = [g.n[0], g.n[1]];
+    // Centre weights are finite for every position (NaN folds to the low wall).
+    let (cx, cy) = (axis_weights(q[0], nx), axis_weights(q[1], ny));
+    count[0] = plane_weights(&cx, &cy, nx, &mut out[..4]);
+    if layout.per_particle == 1 {
+        return;
+    }
+    let (out, count) = (&mut out[4..12], &mut count[1..3]);
+    // A NaN coordinate gives NaN face weights, which the unresolved z axis doubles.
+    count[0] = if q[0].is_nan() {
+        DIRECT
+    } else {
+        plane_weights(&faces[0], &cy, nx + 1, &mut out[..4])
+    };
+    count[1] = if q[1].is_nan() {
+        DIRECT
+    } else {
+        plane_weights(&cx, &faces[1], nx, &mut out[4..])
+    };
+}
+
 /// The stencils of a particle set at its current positions, for one coupler: a scratch
-/// and cache passed to the `*_with` methods of [`crate::Coupler`].
+/// and cache passed to the `*_with` and `*_par` methods of [`crate::Coupler`].
 ///
-/// Every `*_with` call first checks (bit for bit) that the positions, the grid and the
+/// Every such call first checks (bit for bit) that the positions, the grid and the
 /// schemes are those the stencils were built for, and rebuilds them if not; so a
 /// [`Stencils`] can never be stale, and the calls of one fluid step at unchanged
 /// positions (porosity, particle fluid state, exchange; after the gas step the particle
@@ -134,15 +260,13 @@ pub struct Stencils {
     pos: Vec<[f64; 3]>,
     /// The cell holding each centre (clamped into the grid).
     pub(crate) cell: Vec<usize>,
-    /// Bilinear cell-centre weights, particle `i` at `cic[cic_end[i]..cic_end[i + 1]]`;
-    /// built for cloud-in-cell binning or linear interpolation.
-    cic: Vec<Entry>,
-    cic_end: Vec<usize>,
-    /// Face weights of velocity component `d` of particle `i` at range `i * dims + d`
-    /// of `face_end`; built for linear interpolation.
-    face: Vec<Entry>,
-    face_end: Vec<usize>,
-    dims: usize,
+    layout: Layout,
+    /// Particle `i`'s stencil `k` (0: bilinear cell-centre weights, built for
+    /// cloud-in-cell binning or linear interpolation; `1 + d`: face weights of velocity
+    /// component `d`, built for linear interpolation) in the slots from
+    /// `(i per_particle + k) stride`, its count at `i per_particle + k`.
+    entries: Vec<Entry>,
+    count: Vec<u8>,
     outside: usize,
 }
 
@@ -173,25 +297,39 @@ impl Stencils {
         self.pos.is_empty()
     }
 
-    /// The cell-centre weights of particle `i`.
-    pub(crate) fn cic(&self, i: usize) -> &[Entry] {
-        &self.cic[self.cic_end[i]..self.cic_end[i + 1]]
+    /// The entries of stencil `k` of particle `i`, or `None` for [`DIRECT`].
+    #[inline]
+    fn stencil(&self, i: usize, k: usize) -> Option<&[Entry]> {
+        let s = i * self.layout.per_particle + k;
+        let m = self.count[s];
+        let start = s * self.layout.stride;
+        (m != DIRECT).then(|| &self.entries[start..start + usize::from(m)])
     }
 
-    /// The face weights of component `d` of particle `i`.
-    pub(crate) fn face(&self, i: usize, d: usize) -> &[Entry] {
-        let r = i * self.dims + d;
-        &self.face[self.face_end[r]..self.face_end[r + 1]]
+    /// The cell-centre weights of particle `i`.
+    #[inline]
+    pub(crate) fn cic(&self, i: usize) -> &[Entry] {
+        self.stencil(i, 0).unwrap_or_default()
+    }
+
+    /// Calls `f(face, weight)` for the face weights of component `d` of particle `i`.
+    #[inline]
+    pub(crate) fn for_face(&self, g: &Grid, i: usize, d: usize, mut f: impl FnMut(usize, f64)) {
+        match self.stencil(i, 1 + d) {
+            Some(e) => e.iter().for_each(|&(c, w)| f(c, w)),
+            None => face_weights(g, d, self.pos[i], f),
+        }
     }
 
     /// Makes the stencils those of `p` on `grid` with these schemes, rebuilding only if
-    /// they are not already.
+    /// they are not already; the build runs as `par` says.
     pub(crate) fn refresh(
         &mut self,
         grid: &Grid,
         porosity: PorosityScheme,
         interpolation: Interpolation,
         p: &Particles,
+        par: Par,
     ) {
         let key = Key {
             grid: *grid,
@@ -199,56 +337,60 @@ impl Stencils {
             interpolation,
         };
         if self.key != Some(key) || !same_bits(&self.pos, &p.pos) {
-            self.build(key, &p.pos);
+            self.build(key, &p.pos, par);
         }
     }
 
-    fn build(&mut self, key: Key, pos: &[[f64; 3]]) {
-        let g = &key.grid;
+    fn build(&mut self, key: Key, pos: &[[f64; 3]], par: Par) {
+        let g = key.grid;
         let need_cic = key.porosity == PorosityScheme::CloudInCell
             || key.interpolation == Interpolation::Linear;
         let need_face = key.interpolation == Interpolation::Linear;
+        let layout = Layout {
+            stride: 1 << g.dims,
+            per_particle: usize::from(need_cic) + if need_face { g.dims } else { 0 },
+        };
         self.key = Some(key);
-        self.dims = g.dims;
+        self.layout = layout;
         self.pos.clear();
         self.pos.extend_from_slice(pos);
-        self.cell.clear();
-        self.cic.clear();
-        self.cic_end.clear();
-        self.cic_end.push(0);
-        self.face.clear();
-        self.face_end.clear();
-        self.face_end.push(0);
-        self.outside = 0;
-        // Entries of one stencil away from NaN positions: 2 per resolved axis.
-        let per_stencil = 1 << g.dims;
-        if need_cic {
-            self.cic.reserve(pos.len() * per_stencil);
-            self.cic_end.reserve(pos.len());
-        }
-        if need_face {
-            self.face.reserve(pos.len() * g.dims * per_stencil);
-            self.face_end.reserve(pos.len() * g.dims);
-        }
+        let n = pos.len();
+        self.cell.resize(n, 0);
+        self.count.resize(n * layout.per_particle, 0);
+        self.entries
+            .resize(n * layout.per_particle * layout.stride, (0, 0.0));
         let size = g.size();
-        let face_dims: [[usize; 3]; 3] = std::array::from_fn(|d| g.face_dims(d));
-        for &x in pos {
-            self.outside += usize::from(!inside(x, size));
-            self.cell.push(cell_of(g, x));
-            let centre = centre_axes(g, x);
-            if need_cic {
-                tensor_weights(&centre, g.n[0], g.n[1], |c, w| self.cic.push((c, w)));
-                self.cic_end.push(self.cic.len());
+        let chunk = |x: &[[f64; 3]], cell: &mut [usize], out: &mut [Entry], count: &mut [u8]| {
+            let mut outside = 0;
+            let (per, slots) = (layout.per_particle, layout.per_particle * layout.stride);
+            for (i, &x) in x.iter().enumerate() {
+                outside += usize::from(!inside(x, size));
+                cell[i] = build_particle(
+                    &g,
+                    layout,
+                    x,
+                    &mut out[i * slots..(i + 1) * slots],
+                    &mut count[i * per..(i + 1) * per],
+                );
             }
-            if need_face {
-                for d in 0..g.dims {
-                    let axes = face_axes(g, d, x, &centre);
-                    let [fx, fy, _] = face_dims[d];
-                    tensor_weights(&axes, fx, fy, |f, w| self.face.push((f, w)));
-                    self.face_end.push(self.face.len());
-                }
-            }
-        }
+            outside
+        };
+        let (per, slots) = (layout.per_particle, layout.per_particle * layout.stride);
+        self.outside = match (par, per) {
+            (Par::Seq, _) => chunk(pos, &mut self.cell, &mut self.entries, &mut self.count),
+            (Par::Rayon, 0) => pos
+                .par_chunks(CHUNK)
+                .zip(self.cell.par_chunks_mut(CHUNK))
+                .map(|(x, cell)| chunk(x, cell, &mut [], &mut []))
+                .sum(),
+            (Par::Rayon, _) => pos
+                .par_chunks(CHUNK)
+                .zip(self.cell.par_chunks_mut(CHUNK))
+                .zip(self.entries.par_chunks_mut(CHUNK * slots))
+                .zip(self.count.par_chunks_mut(CHUNK * per))
+                .map(|(((x, cell), out), count)| chunk(x, cell, out, count))
+                .sum(),
+        };
     }
 }
 
@@ -325,23 +467,31 @@ mod tests {
             }
             for porosity in [PorosityScheme::CentreCount, PorosityScheme::CloudInCell] {
                 for interpolation in [Interpolation::Cell, Interpolation::Linear] {
-                    let mut st = Stencils::new();
-                    st.refresh(&g, porosity, interpolation, &p);
-                    let size = g.size();
-                    let outside = p.pos.iter().filter(|&&x| !inside(x, size)).count();
-                    assert_eq!(st.outside(), outside);
-                    for (i, &x) in p.pos.iter().enumerate() {
-                        assert_eq!(st.cell[i], g.locate(x), "cell of {x:?}");
-                        if porosity == PorosityScheme::CloudInCell
-                            || interpolation == Interpolation::Linear
-                        {
-                            let reference = collect(|sink| cell_weights(&g, x, sink));
-                            assert_eq!(bits(st.cic(i)), reference, "cell weights of {x:?}");
-                        }
-                        if interpolation == Interpolation::Linear {
-                            for d in 0..g.dims {
-                                let reference = collect(|sink| face_weights(&g, d, x, sink));
-                                assert_eq!(bits(st.face(i, d)), reference, "face {d} of {x:?}");
+                    for par in [Par::Seq, Par::Rayon] {
+                        let mut st = Stencils::new();
+                        st.refresh(&g, porosity, interpolation, &p, par);
+                        let size = g.size();
+                        let outside = p.pos.iter().filter(|&&x| !inside(x, size)).count();
+                        assert_eq!(st.outside(), outside);
+                        for (i, &x) in p.pos.iter().enumerate() {
+                            assert_eq!(st.cell[i], g.locate(x), "cell of {x:?}");
+                            if porosity == PorosityScheme::CloudInCell
+                                || interpolation == Interpolation::Linear
+                            {
+                                let reference = collect(|sink| cell_weights(&g, x, sink));
+                                assert_eq!(bits(st.cic(i)), reference, "cell weights of {x:?}");
+                            }
+                            if interpolation == Interpolation::Linear {
+                                for d in 0..g.dims {
+                                    let reference = collect(|sink| face_weights(&g, d, x, sink));
+                                    let built = collect(|sink| st.for_face(&g, i, d, sink));
+                                    assert_eq!(built, reference, "face {d} of {x:?}");
+                                    // Only a NaN coordinate is read from the position.
+                                    assert_eq!(
+                                        st.stencil(i, 1 + d).is_none(),
+                                        g.dims == 2 && x[d].is_nan()
+                                    );
+                                }
                             }
                         }
                     }

@@ -1,0 +1,107 @@
+//! The coupling's per-particle loops under a 2-thread rayon pool give the same bits as
+//! on the calling thread ([`Par::Seq`]), for every scheme and formulation.
+
+use coupling::{
+    Coupler, CouplingSettings, Formulation, Interpolation, Par, ParticleFluid, PorosityScheme,
+    Stencils,
+};
+use dem_contact::Particles;
+use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, Inlet, Top};
+
+/// The seed's grid with 20 gas steps from a jet inlet.
+fn developed_gas(grid: Grid) -> GasSolver {
+    let bc = Boundaries {
+        inlets: vec![Inlet::new(0.05, 0.10, 20.0)],
+        top: Top::Outlet { pressure: 0.0 },
+    };
+    let mut gas = GasSolver::try_new(grid, GasSettings::air(), bc).unwrap();
+    let n = grid.cells();
+    for _ in 0..20 {
+        gas.step(1e-5, &vec![1.0; n], &Exchange::none(n)).unwrap();
+    }
+    gas
+}
+
+/// `n` particles over (and a little beyond) the grid, more than one rayon chunk.
+fn scattered(n: usize) -> Particles {
+    let mut s = 5u64;
+    let mut next = move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut p = Particles::default();
+    for _ in 0..n {
+        let x = -0.004 + 0.158 * next();
+        let y = -0.004 + 0.908 * next();
+        p.push([x, y, 0.002], 0.001 + 0.001 * next(), 2700.0)
+            .unwrap();
+    }
+    for v in &mut p.vel {
+        *v = [2.0 * next() - 1.0, 2.0 * next() - 1.0, 0.0];
+    }
+    p
+}
+
+/// Every result of one fluid step's coupling calls, as bits.
+fn pass(c: &Coupler, gas: &GasSolver, p: &Particles, par: Par) -> Vec<u64> {
+    let n = gas.grid().cells();
+    let mut st = Stencils::new();
+    let mut eps = vec![0.0; n];
+    c.porosity_par(&mut st, p, &mut eps, par).unwrap();
+    let mut pf = ParticleFluid::default();
+    c.particle_fluid_par(&mut st, gas, &eps, p, &mut pf, par)
+        .unwrap();
+    let mut ex = Exchange::none(n);
+    c.exchange_par(&mut st, gas, &pf, p, &mut ex, par).unwrap();
+    let mut f = vec![[0.0; 3]; p.len()];
+    c.forces_par(&mut st, gas, &pf, p, &mut f, par).unwrap();
+    let flat = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<_>>();
+    [
+        eps,
+        pf.k,
+        flat(&pf.u_g),
+        pf.eps,
+        flat(&f),
+        ex.implicit,
+        flat(&ex.explicit),
+    ]
+    .concat()
+    .iter()
+    .map(|x| x.to_bits())
+    .collect()
+}
+
+#[test]
+fn a_two_thread_pool_gives_the_bits_of_one_thread() {
+    let grid = Grid::planar(15, 45, 0.15, 0.9, 0.004).unwrap();
+    let gas = developed_gas(grid);
+    let mut p = scattered(1500);
+    p.pos[700][1] = f64::NAN;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    for porosity in [PorosityScheme::CentreCount, PorosityScheme::CloudInCell] {
+        for interpolation in [Interpolation::Cell, Interpolation::Linear] {
+            for formulation in [Formulation::Seed, Formulation::PressureGradient] {
+                let settings = CouplingSettings {
+                    porosity,
+                    interpolation,
+                    formulation,
+                    ..Default::default()
+                };
+                let c = Coupler::try_new(grid, settings).unwrap();
+                let seq = pass(&c, &gas, &p, Par::Seq);
+                let rayon = pool.install(|| pass(&c, &gas, &p, Par::Rayon));
+                assert_eq!(seq.len(), rayon.len());
+                let differ = seq.iter().zip(&rayon).filter(|(a, b)| a != b).count();
+                assert_eq!(
+                    differ, 0,
+                    "{porosity:?}/{interpolation:?}/{formulation:?}: {differ} values differ"
+                );
+            }
+        }
+    }
+}
