@@ -241,10 +241,11 @@ impl Simulation {
     fn update_drag(&mut self) -> Result<(), SimError> {
         let p = self.world.particles();
         let st = &mut self.stencils;
+        let par = self.par;
         self.coupler
-            .particle_fluid_with(st, &self.gas, &self.eps, p, &mut self.pf)?;
+            .particle_fluid_par(st, &self.gas, &self.eps, p, &mut self.pf, par)?;
         self.coupler
-            .forces_with(st, &self.gas, &self.pf, p, &mut self.forces)?;
+            .forces_par(st, &self.gas, &self.pf, p, &mut self.forces, par)?;
         self.world
             .external_forces_mut()
             .copy_from_slice(&self.forces);
@@ -258,16 +259,17 @@ impl Simulation {
         {
             let p = self.world.particles();
             let st = &mut self.stencils;
+            let par = self.par;
             let coupled = self
                 .coupler
-                .porosity_with(st, p, &mut self.eps)
+                .porosity_par(st, p, &mut self.eps, par)
                 .and_then(|_| {
                     self.coupler
-                        .particle_fluid_with(st, &self.gas, &self.eps, p, &mut self.pf)
+                        .particle_fluid_par(st, &self.gas, &self.eps, p, &mut self.pf, par)
                 })
                 .and_then(|_| {
                     self.coupler
-                        .exchange_with(st, &self.gas, &self.pf, p, &mut self.ex)
+                        .exchange_par(st, &self.gas, &self.pf, p, &mut self.ex, par)
                 });
             coupled.map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
         }
