@@ -170,8 +170,7 @@ impl Coupler {
             Interpolation::Linear => {
                 let mut u = [0.0; 3];
                 for d in 0..self.grid.dims {
-                    let vel = gas.velocity(d);
-                    st.for_face(&self.grid, i, d, |f, ww| u[d] += ww * vel[f]);
+                    u[d] = st.face_velocity(&self.grid, i, d, gas.velocity(d));
                 }
                 u
             }

@@ -135,6 +135,16 @@ pub(crate) fn face_weights(g: &Grid, d: usize, x: [f64; 3], sink: impl FnMut(usi
     tensor_weights(&axes, nf[0], nf[1], sink);
 }
 
+/// [`Stencils::face_velocity`] from the position (a [`DIRECT`] stencil), kept out of
+/// the hot loop.
+#[cold]
+#[inline(never)]
+fn face_velocity_direct(g: &Grid, d: usize, x: [f64; 3], vel: &[f64]) -> f64 {
+    let mut u = 0.0;
+    face_weights(g, d, x, |f, ww| u += ww * vel[f]);
+    u
+}
+
 /// Whether `x` lies in the box `[0, size]` along every axis (false for NaN).
 fn inside(x: [f64; 3], size: [f64; 3]) -> bool {
     (0..3).all(|d| x[d] >= 0.0 && x[d] <= size[d])
@@ -312,12 +322,19 @@ impl Stencils {
         self.stencil(i, 0).unwrap_or_default()
     }
 
-    /// Calls `f(face, weight)` for the face weights of component `d` of particle `i`.
+    /// Velocity component `d` at particle `i` from the face velocities `vel`: the sum of
+    /// weight times face value over its face weights, in their order, from 0.
     #[inline]
-    pub(crate) fn for_face(&self, g: &Grid, i: usize, d: usize, mut f: impl FnMut(usize, f64)) {
+    pub(crate) fn face_velocity(&self, g: &Grid, i: usize, d: usize, vel: &[f64]) -> f64 {
         match self.stencil(i, 1 + d) {
-            Some(e) => e.iter().for_each(|&(c, w)| f(c, w)),
-            None => face_weights(g, d, self.pos[i], f),
+            Some(e) => {
+                let mut u = 0.0;
+                for &(f, ww) in e {
+                    u += ww * vel[f];
+                }
+                u
+            }
+            None => face_velocity_direct(g, d, self.pos[i], vel),
         }
     }
 
@@ -484,13 +501,13 @@ mod tests {
                             if interpolation == Interpolation::Linear {
                                 for d in 0..g.dims {
                                     let reference = collect(|sink| face_weights(&g, d, x, sink));
-                                    let built = collect(|sink| st.for_face(&g, i, d, sink));
-                                    assert_eq!(built, reference, "face {d} of {x:?}");
                                     // Only a NaN coordinate is read from the position.
-                                    assert_eq!(
-                                        st.stencil(i, 1 + d).is_none(),
-                                        g.dims == 2 && x[d].is_nan()
-                                    );
+                                    match st.stencil(i, 1 + d) {
+                                        Some(e) => {
+                                            assert_eq!(bits(e), reference, "face {d} of {x:?}")
+                                        }
+                                        None => assert!(g.dims == 2 && x[d].is_nan(), "{x:?}"),
+                                    }
                                 }
                             }
                         }
