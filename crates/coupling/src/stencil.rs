@@ -316,10 +316,13 @@ impl Stencils {
         (m != DIRECT).then(|| &self.entries[start..start + usize::from(m)])
     }
 
-    /// The cell-centre weights of particle `i`.
+    /// The cell-centre weights of particle `i` (never [`DIRECT`]: centre weights are
+    /// finite at every position).
     #[inline]
     pub(crate) fn cic(&self, i: usize) -> &[Entry] {
-        self.stencil(i, 0).unwrap_or_default()
+        let s = i * self.layout.per_particle;
+        let start = s * self.layout.stride;
+        &self.entries[start..start + usize::from(self.count[s])]
     }
 
     /// Velocity component `d` at particle `i` from the face velocities `vel`: the sum of
