@@ -24,7 +24,11 @@
 //! [`Stencils`]: every particle's cells and faces with their weights, built once at the
 //! particles' positions and reused by all calls at those positions, rebuilt by the first
 //! call that finds the positions changed. A time loop keeps one [`Stencils`] and calls
-//! the `*_with` forms; the plain forms build fresh stencils per call. Every call checks
+//! the `*_with` forms; the plain forms build fresh stencils per call. The `*_par` forms
+//! ([`Coupler::porosity_par`], …) take a [`Par`] besides: under [`Par::Rayon`] the
+//! stencil build, the particle fluid state and the forces run in fixed chunks of
+//! particles on rayon's pool, with the same bits as [`Par::Seq`] (which the `*_with`
+//! forms use); the deposition onto cells stays serial in particle order. Every call checks
 //! its slices' lengths ([`CouplingError::Length`]) and returns a [`CouplingReport`]
 //! counting the particles outside the gas grid (coupled to the nearest edge cell).
 //!
