@@ -15,7 +15,10 @@
 //! - [`run_scene`] / [`resume_run`]: a whole run into a folder ([`layout`] lists its
 //!   files), resumable bit for bit;
 //! - [`analysis`]: mean, standard deviation and the dominant frequency (or why there is
-//!   none) of Δp.
+//!   none) of Δp;
+//! - [`sweep`]: a grid of key values times replicas (lattice seeds), each case a run in
+//!   its own folder; [`ensemble`]: means over replicas with 95 % intervals (Student's t)
+//!   and Welch's test of a difference.
 //!
 //! It re-exports what its API takes and returns ([`Par`], [`Particles`],
 //! [`ContactLaw`], [`DragModel`], [`Inlet`], …), so a program running scenes needs
@@ -45,6 +48,7 @@ pub mod analysis;
 pub mod bed;
 mod checkpoint;
 pub mod cost;
+pub mod ensemble;
 pub mod io;
 mod keys;
 pub mod layout;
@@ -52,6 +56,7 @@ mod overrides;
 mod run;
 mod scene;
 mod sim;
+pub mod sweep;
 mod validate;
 pub mod vtk;
 
