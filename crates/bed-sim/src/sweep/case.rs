@@ -209,7 +209,7 @@ impl SweepCost {
         let wall = self.run_seconds + self.preparation_seconds;
         if wall.is_nan() || wall > limits.wall_seconds {
             return over(format!(
-                "the sweep would take about {} on one core, over the limit of {}",
+                "the sweep would take about {} of wall time on one core, over the limit of {}",
                 duration(wall),
                 duration(limits.wall_seconds)
             ));
