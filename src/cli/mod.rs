@@ -5,6 +5,8 @@ pub mod list;
 mod plot;
 mod report;
 mod run;
+mod sweep;
+mod sweep_report;
 
 use clap::{Parser, Subcommand};
 
@@ -29,6 +31,12 @@ enum Command {
     /// jump of dp) as JSON, with PNG plots (dp, its spectrum, bed height, particle
     /// snapshots) in DIR/report/ and a Markdown summary DIR/report.md.
     Report(report::ReportArgs),
+    /// A sweep: the grid of values of scene keys (--set KEY=V1,V2,...) times replicas
+    /// that differ only in the lattice jitter seed; each case a `fluidbed run` in its
+    /// own folder of DIR, listed in DIR/cases.toml and cases.csv. Runs --jobs cases at a
+    /// time, resumes stopped ones and skips finished ones when repeated; --plan exports
+    /// it for Slurm and GNU parallel, --case I runs one case.
+    Sweep(sweep::SweepArgs),
     /// Tabulate drag correlations as CSV (model,eps_g,slip_m_s,re_p,beta_kg_m3_s,force_n).
     Drag(drag::DragArgs),
 }
@@ -55,6 +63,19 @@ pub enum CliError {
     /// A simulation error.
     #[error(transparent)]
     Sim(bed_sim::SimError),
+    /// A sweep that cannot be made as asked.
+    #[error(transparent)]
+    Sweep(#[from] bed_sim::sweep::SweepError),
+    /// Cases of a sweep that failed (the others ran or were finished).
+    #[error("{failed} of {cases} cases failed: {details}")]
+    CasesFailed {
+        /// How many failed.
+        failed: usize,
+        /// How many were run.
+        cases: usize,
+        /// Each failed case with its error.
+        details: String,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
@@ -73,5 +94,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Prepare(a) => run::prepare(a),
         Command::Scene(a) => run::scene(a),
         Command::Report(a) => report::report(a),
+        Command::Sweep(a) => sweep::sweep(a),
     }
 }

@@ -373,3 +373,75 @@ pub fn lines(
         .map_err(|e| err(path, e))?;
     root.present().map_err(|e| err(path, e))
 }
+
+/// One value per category with its interval: a point at `mean` and a bar from `mean −
+/// half_width` to `mean + half_width`, the categories' labels under the axis. A
+/// category whose mean is not finite (no value) is left empty; one with no half-width
+/// (a single replica) gets a point alone.
+pub fn intervals(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    labels: &[String],
+    points: &[(f64, Option<f64>)],
+) -> Result<(), CliError> {
+    font();
+    let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let spans = points
+        .iter()
+        .filter(|p| p.0.is_finite())
+        .flat_map(|&(m, h)| {
+            let h = h.unwrap_or(0.0);
+            [m - h, m + h]
+        });
+    let (y0, y1) = bounds(spans);
+    // A discrete range's end is one of its values: 0..=n-1 for n categories.
+    let last = labels.len().max(1) as i32 - 1;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(60)
+        .y_label_area_size(75)
+        .build_cartesian_2d((0..last).into_segmented(), y0..y1)
+        .map_err(|e| err(path, e))?;
+    let label_of = |v: &SegmentValue<i32>| match v {
+        SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => {
+            labels.get(*i as usize).cloned().unwrap_or_default()
+        }
+        SegmentValue::Last => String::new(),
+    };
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .y_max_light_lines(1)
+        .x_labels(labels.len().max(1))
+        .x_label_formatter(&label_of)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    let style = BLUE.stroke_width(2);
+    for (i, &(m, h)) in points.iter().enumerate() {
+        if !m.is_finite() {
+            continue;
+        }
+        let x = || SegmentValue::CenterOf(i as i32);
+        if let Some(h) = h.filter(|h| h.is_finite()) {
+            chart
+                .draw_series([PathElement::new([(x(), m - h), (x(), m + h)], style)])
+                .map_err(|e| err(path, e))?;
+            for y in [m - h, m + h] {
+                chart
+                    .draw_series([
+                        EmptyElement::at((x(), y)) + PathElement::new([(-8, 0), (8, 0)], style)
+                    ])
+                    .map_err(|e| err(path, e))?;
+            }
+        }
+        chart
+            .draw_series([Circle::new((x(), m), 5, BLUE.filled())])
+            .map_err(|e| err(path, e))?;
+    }
+    root.present().map_err(|e| err(path, e))
+}

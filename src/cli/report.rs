@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 pub struct ReportArgs {
     /// Run output folders (each holding pressure_drop.csv; diagnostics.csv,
     /// summary.json, scene.toml and particles.pvd are used when present). Each gets its
-    /// own report; two or more are also compared in one table and plot (--compare).
+    /// own report; two or more are also compared in one table and plot (--compare). A
+    /// sweep's folder (holding cases.toml) gets one table of its settings over their
+    /// replicas (report.md, report.csv) and one plot per statistic (report/).
     #[arg(required = true, num_args = 1..)]
     dirs: Vec<PathBuf>,
     /// Folder of the comparison of several runs (compare.md, compare_dp.png,
@@ -59,6 +61,20 @@ struct One<'a> {
 pub fn report(a: ReportArgs) -> Result<(), CliError> {
     let mut runs = Vec::new();
     for dir in &a.dirs {
+        if bed_sim::sweep::index::is_sweep(dir) {
+            let r = super::sweep_report::sweep_report(dir, a.t_startup)?;
+            println!(
+                "{}",
+                serde_json::json!({
+                    "report": r.md.display().to_string(),
+                    "table": r.csv.display().to_string(),
+                    "settings": r.settings,
+                    "cases": r.cases,
+                    "cases_finished": r.finished,
+                })
+            );
+            continue;
+        }
         let one = One {
             dir,
             t_startup: a.t_startup,

@@ -59,20 +59,7 @@ pub struct RunOverrides {
 
 impl SceneArgs {
     fn load(&self, run: Option<&RunOverrides>) -> Result<Scene, CliError> {
-        let (base, label) = match &self.scene {
-            Some(path) => {
-                let text = std::fs::read_to_string(path).map_err(|source| CliError::Io {
-                    path: path.display().to_string(),
-                    source,
-                })?;
-                let scene = Scene::from_toml(&text).map_err(|e| CliError::Scene {
-                    path: path.display().to_string(),
-                    message: e.to_string(),
-                })?;
-                (scene, path.display().to_string())
-            }
-            None => (Scene::default(), "the built-in scene".to_string()),
-        };
+        let (base, label) = load_scene_file(self.scene.as_deref())?;
         let mut o = Overrides {
             restitution: self.restitution,
             friction: self.friction,
@@ -139,6 +126,22 @@ impl SceneArgs {
         }
         e.check(&bed_sim::cost::LIMITS).map_err(CliError::Sim)
     }
+}
+
+/// The scene of `path` (TOML), or the built-in one; with a label for errors.
+pub(super) fn load_scene_file(path: Option<&Path>) -> Result<(Scene, String), CliError> {
+    let Some(path) = path else {
+        return Ok((Scene::default(), "the built-in scene".to_string()));
+    };
+    let text = std::fs::read_to_string(path).map_err(|source| CliError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    let scene = Scene::from_toml(&text).map_err(|e| CliError::Scene {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    Ok((scene, path.display().to_string()))
 }
 
 #[derive(Debug, clap::Args)]
