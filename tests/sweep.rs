@@ -205,8 +205,9 @@ fn a_killed_sweep_resumes_its_stopped_case_and_equals_its_cases_run_one_by_one()
     assert_eq!(rows[2][4], "15485863");
     assert_eq!(rows[1][4], rows[3][4]);
     assert_ne!(rows[1][4], rows[0][4]);
-    // Two settings share their beds: one per seed.
-    assert_eq!(std::fs::read_dir(&beds).unwrap().count(), 2);
+    // Two settings share their beds: one per seed, each with its DEM state.
+    let beds_saved = std::fs::read_dir(&beds).unwrap().count();
+    assert_eq!(beds_saved, 2 * 2, "a bed file and a state per seed");
 
     // The same sweep planned, and every case run alone from parallel.txt's lines.
     let plan = args(&planned, &["--plan"]);

@@ -5,7 +5,7 @@
 use super::CliError;
 use super::run::load_scene_file;
 use bed_sim::Par;
-use bed_sim::sweep::case::{CaseOutcome, CaseState, case_state, run_case, shared_bed, sweep_cost};
+use bed_sim::sweep::case::{CaseOutcome, CaseState, case_state, run_case, sweep_cost};
 use bed_sim::sweep::{Case, SweepKey, SweepSpec, describe, index};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -199,7 +199,7 @@ fn prepare_beds(a: &SweepArgs, cases: &[&Case]) -> Vec<(String, String)> {
                     c.index, c.folder
                 );
             }
-            shared_bed(&c.scene, &a.beds, Par::Seq)
+            bed_sim::prepared_bed(&c.scene, &a.beds, Par::Seq)
                 .err()
                 .map(|e| (c.scene.bed_key(), e.to_string()))
         })

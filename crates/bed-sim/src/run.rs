@@ -472,10 +472,26 @@ fn probe_row(sim: &Simulation, cells: &[usize], t: f64, decimals: usize) -> Stri
     row
 }
 
+/// The first row of `pressure_drop.csv` (row `i` at step `i + 1`) whose time, as
+/// written there, is at or after `t_startup`: the row `fluidbed report` starts its
+/// window at, so the summary and the report give the same statistics.
+fn first_row_from(t_startup: f64, dt: f64) -> usize {
+    let decimals = time_decimals(dt);
+    let written = |step: u64| -> f64 {
+        let t = format!("{:.decimals$}", step as f64 * dt);
+        t.parse().unwrap_or(f64::INFINITY)
+    };
+    let near = (t_startup / dt).round().max(1.0) as u64;
+    let step = (near.saturating_sub(1).max(1)..=near + 1)
+        .find(|&k| written(k) >= t_startup)
+        .unwrap_or(near + 1);
+    (step - 1) as usize
+}
+
 fn summarise(scene: &Scene, sim: &Simulation, prog: &Progress, dp: &[f64], wall: f64) -> Summary {
     let dt = scene.time.fluid_dt;
-    let skip = (scene.time.t_startup / dt).round() as usize;
-    let window = &dp[skip.min(dp.len())..];
+    let skip = first_row_from(scene.time.t_startup, dt).min(dp.len());
+    let window = &dp[skip..];
     let (dp_mean_pa, dp_std_pa) = mean_std(window);
     let p = sim.world().particles();
     let g = crate::scene::GRAVITY[1].abs();
@@ -505,7 +521,8 @@ fn summarise(scene: &Scene, sim: &Simulation, prog: &Progress, dp: &[f64], wall:
 /// `bed-<key>.csv` with its complete DEM state as `bed-<key>.state`, keyed by
 /// [`Scene::bed_key`]: every run of that scene starts from the same bed. With
 /// `preparation.keep_contacts`, the state is read too (and a bed saved without one is
-/// prepared again: the same bed, deterministically). Returns the bed and whether it was
+/// prepared again: the same bed, deterministically). Safe when several processes prepare
+/// the same bed at once (a sweep's Slurm tasks). Returns the bed and whether it was
 /// prepared now.
 pub fn prepared_bed(
     scene: &Scene,
@@ -514,37 +531,52 @@ pub fn prepared_bed(
 ) -> Result<(PackedBed, bool), SimError> {
     let path = beds_dir.join(format!("bed-{}.csv", scene.bed_key()));
     let state_path = path.with_extension("state");
-    let source = format!("prepared {}", path.display());
     let keep = scene.preparation.keep_contacts;
-    if path.exists() && (!keep || state_path.exists()) {
-        let particles = read_particles(&path, scene)?;
-        let contacts = if keep {
-            let state = checkpoint::read_bed_state(&state_path)?;
-            check_state_is_bed(&state, &particles, &state_path)?;
-            Some(state)
-        } else {
-            None
-        };
-        let bed = PackedBed {
-            particles,
-            source,
-            contacts,
-        };
-        return Ok((bed, false));
+    let fresh = !(path.exists() && (!keep || state_path.exists()));
+    if fresh {
+        save_prepared(&crate::prepare(scene, par)?, beds_dir, &path, &state_path)?;
     }
-    let bed = crate::prepare(scene, par)?;
+    // Read back in both cases, so that a run is the same whether its bed was prepared
+    // now or before.
+    let particles = read_particles(&path, scene)?;
+    let contacts = if keep {
+        let state = checkpoint::read_bed_state(&state_path)?;
+        check_state_is_bed(&state, &particles, &state_path)?;
+        Some(state)
+    } else {
+        None
+    };
+    let bed = PackedBed {
+        particles,
+        source: format!("prepared {}", path.display()),
+        contacts,
+    };
+    Ok((bed, fresh))
+}
+
+/// Saves a prepared bed as `path` and its DEM state as `state_path`. Each file is written
+/// under a name of this process and call, then renamed: several processes (a sweep's
+/// cases) may prepare the same bed at once, and it is the same bed. The state goes
+/// first, so a bed file always has its state beside it.
+fn save_prepared(
+    bed: &crate::PreparedBed,
+    beds_dir: &Path,
+    path: &Path,
+    state_path: &Path,
+) -> Result<(), SimError> {
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     std::fs::create_dir_all(beds_dir).map_err(io_err(beds_dir))?;
-    // The state first: a bed file then always has its state beside it.
-    checkpoint::write_bed_state(&state_path, &bed.state)?;
-    write_particles(&path, &bed.particles)?;
-    Ok((
-        PackedBed {
-            particles: bed.particles,
-            source,
-            contacts: keep.then_some(bed.state),
-        },
-        true,
-    ))
+    let own = |to: &Path| {
+        let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let name = to.file_name().map(|f| f.to_string_lossy().into_owned());
+        let pid = std::process::id();
+        beds_dir.join(format!(".{}.{pid}-{n}.part", name.unwrap_or_default()))
+    };
+    let (state_part, bed_part) = (own(state_path), own(path));
+    checkpoint::write_bed_state(&state_part, &bed.state)?;
+    std::fs::rename(&state_part, state_path).map_err(io_err(state_path))?;
+    write_particles(&bed_part, &bed.particles)?;
+    std::fs::rename(&bed_part, path).map_err(io_err(path))
 }
 
 /// Refuses a bed state whose particles are not those of the bed file beside it.

@@ -4,9 +4,9 @@
 
 use super::{Case, SweepError};
 use crate::cost::Limits;
-use crate::io::{Summary, io_err, read_particles, write_particles};
+use crate::io::{Summary, io_err};
 use crate::layout::{self, CHECKPOINT, SCENE, SUMMARY};
-use crate::{Diagnostics, PackedBed, Par, Scene, SimError, Simulation};
+use crate::{Diagnostics, Par, Scene, SimError, Simulation};
 use std::path::{Path, PathBuf};
 
 /// Where a case's folder stands.
@@ -68,7 +68,7 @@ pub fn run_case(
         }
         CaseState::Fresh => {
             layout::prepare_out_dir(&dir, true)?;
-            let (bed, _) = shared_bed(&case.scene, beds, par)?;
+            let (bed, _) = crate::prepared_bed(&case.scene, beds, par)?;
             let s = crate::run_scene(&case.scene, bed, Some(&dir), par, progress)?;
             Ok(CaseOutcome::Ran(Box::new(s)))
         }
@@ -97,31 +97,6 @@ fn check_case_scene(dir: &Path, case: &Case) -> Result<(), SimError> {
 #[must_use]
 pub fn bed_path(scene: &Scene, beds: &Path) -> PathBuf {
     beds.join(format!("bed-{}.csv", scene.bed_key()))
-}
-
-/// [`crate::prepared_bed`], safe when several processes prepare the same bed at once
-/// (Slurm tasks of one sweep): each writes the bed it prepared under a name of its own
-/// and renames it into place, and every process fluidizes the bed as read back from the
-/// file, so a case is the same whether its bed was prepared now or before. Returns the
-/// bed and whether it was prepared now.
-pub fn shared_bed(scene: &Scene, beds: &Path, par: Par) -> Result<(PackedBed, bool), SimError> {
-    let path = bed_path(scene, beds);
-    let fresh = !path.exists();
-    if fresh {
-        static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-        let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let bed = crate::prepare(scene, par)?;
-        let own = beds.join(format!(
-            ".bed-{}.{}-{n}.part",
-            scene.bed_key(),
-            std::process::id()
-        ));
-        write_particles(&own, &bed.particles)?;
-        std::fs::rename(&own, &path).map_err(io_err(&path))?;
-    }
-    let particles = read_particles(&path, scene)?;
-    let source = format!("prepared {}", path.display());
-    Ok((PackedBed { particles, source }, fresh))
 }
 
 /// The estimated cost of a whole sweep (one core).
