@@ -781,3 +781,70 @@ fn a_run_killed_before_its_first_checkpoint_or_during_a_checkpoint_write_resumes
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The tiny scene with its jet on a `steps` schedule: 48 m/s, then 30 m/s from 0.02 s.
+fn scheduled_tiny_scene() -> String {
+    let s = tiny_scene().replace(
+        "velocity = 48.0",
+        "velocity = { interpolation = \"steps\", points = [{ t = 0.0, v = 48.0 }, { t = 0.02, v = 30.0 }] }",
+    );
+    assert!(s.contains("interpolation"), "the tiny scene has its jet");
+    s
+}
+
+#[test]
+fn a_scheduled_run_stopped_and_resumed_is_the_run_never_stopped() {
+    let dir = temp("schedule-resume");
+    let scene = dir.join("scheduled.toml");
+    std::fs::write(&scene, scheduled_tiny_scene()).unwrap();
+    let beds = dir.join("beds");
+    let run = |out: &std::path::Path, t_end: &str| {
+        let o = fluidbed(&[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--beds",
+            beds.to_str().unwrap(),
+            "--t-end",
+            t_end,
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    let (whole, parts) = (dir.join("whole"), dir.join("parts"));
+    run(&whole, "0.03");
+    // Stopped before the schedule's change, resumed across it.
+    run(&parts, "0.015");
+    let o = fluidbed(&[
+        "run",
+        "--resume",
+        parts.to_str().unwrap(),
+        "--t-end",
+        "0.03",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "pressure_drop.csv",
+        "diagnostics.csv",
+        "final_particles.csv",
+    ] {
+        let (a, b) = (
+            std::fs::read(whole.join(f)).unwrap(),
+            std::fs::read(parts.join(f)).unwrap(),
+        );
+        assert!(a == b, "{f} differs after the resume");
+    }
+    let dp = std::fs::read_to_string(whole.join("pressure_drop.csv")).unwrap();
+    assert_eq!(
+        dp.lines().count(),
+        1 + 3000,
+        "one row per fluid step to 0.03 s"
+    );
+    let scene_out = std::fs::read_to_string(whole.join("scene.toml")).unwrap();
+    assert!(
+        scene_out.contains("interpolation = \"steps\"") && scene_out.contains("format = 1"),
+        "{scene_out}"
+    );
+}

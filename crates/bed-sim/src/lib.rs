@@ -45,6 +45,7 @@ pub mod analysis;
 pub mod bed;
 mod checkpoint;
 pub mod cost;
+mod inlet;
 pub mod io;
 mod keys;
 pub mod layout;
@@ -59,15 +60,18 @@ pub use coupling::{CouplingError, CouplingSettings, Formulation, Interpolation, 
 pub use dem_contact::{ContactLaw, DemError, Dimension, Integrator, Par, Particles, World};
 pub use drag_correlations::DragModel;
 pub use fv_gas::{Convection, GasError, GasSolver, Grid, Inlet, PressureForm};
+pub use inlet::{
+    InletSpec, InletVelocity, Schedule, ScheduleInterpolation, SchedulePoint, VelocityProfile,
+};
 pub use layout::CHECKPOINT;
 pub use overrides::Overrides;
 pub use run::{PackedBed, bed_from_file, prepared_bed, resume_run, run_scene};
 pub use scene::{
-    BedSpec, DemSpec, GasSpec, GridSpec, OutputSpec, PRESETS, ParticleSpec, PreparationSpec, Probe,
-    Scene, SceneError, TimeSpec,
+    BedSpec, DEFAULT_GRAVITY, DemSpec, GasSpec, GridSpec, OutputSpec, PRESETS, ParticleSpec,
+    PreparationSpec, Probe, SCENE_FORMAT, Scene, SceneError, TimeSpec,
 };
 pub use sim::{Diagnostics, PreparedBed, SimState, Simulation, in_id_order, prepare};
-pub use validate::{MAX_CELLS, MAX_INLET_VELOCITY, MAX_INLETS, MAX_PARTICLES};
+pub use validate::{MAX_CELLS, MAX_INLET_VELOCITY, MAX_INLETS, MAX_PARTICLES, MAX_SCHEDULE_POINTS};
 
 /// Errors of a simulation, with the context a user needs.
 #[derive(Debug, thiserror::Error)]

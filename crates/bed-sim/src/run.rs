@@ -457,8 +457,7 @@ fn summarise(scene: &Scene, sim: &Simulation, prog: &Progress, dp: &[f64], wall:
     let window = &dp[skip.min(dp.len())..];
     let (dp_mean_pa, dp_std_pa) = mean_std(window);
     let p = sim.world().particles();
-    let g = crate::scene::GRAVITY[1].abs();
-    let weight: f64 = p.mass.iter().sum::<f64>() * g / (scene.bed.width * scene.bed.thickness);
+    let weight = scene.weight_per_area(p.mass.iter().sum::<f64>());
     let freq = frequency_estimate(window, dt);
     let freq_acf = crate::analysis::autocorrelation_frequency(window, dt);
     Summary {

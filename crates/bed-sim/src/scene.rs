@@ -1,26 +1,40 @@
 //! The scene: every parameter of the seed's Tables 2–3 and every knob of the crates,
 //! read from TOML. The seed's Tsuji-type bed is [`Scene::default`].
 
+use crate::inlet::InletSpec;
 use coupling::CouplingSettings;
 use dem_contact::{ContactLaw, Dimension, Integrator};
-use fv_gas::{Convection, Inlet, PressureForm};
+use fv_gas::{Convection, PressureForm};
 use serde::{Deserialize, Serialize};
 
-/// Gravity (m/s²): 9.81 along −y, for the gas, the particles and the bed weight.
-pub const GRAVITY: [f64; 3] = [0.0, -9.81, 0.0];
+/// The default gravity (m/s²): 9.81 along −y. A scene's own is [`Scene::gravity`].
+pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, -9.81, 0.0];
+
+/// The scene-file format this build reads and writes (`format = 1`; a file without the
+/// key is format 1).
+pub const SCENE_FORMAT: u32 = 1;
 
 /// A whole simulation set-up. Units SI.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
+    /// Scene-file format version ([`SCENE_FORMAT`]); optional in a file (1 when
+    /// missing), another version is refused.
+    #[serde(default = "default_format")]
+    pub format: u32,
+    /// Gravity (m/s²), for the gas, the particles (preparation and run) and the bed
+    /// weight; the seed's 9.81 along −y when missing.
+    #[serde(default = "default_gravity")]
+    pub gravity: [f64; 3],
     /// The container.
     pub bed: BedSpec,
     /// The gas grid.
     pub grid: GridSpec,
     /// Gas properties and solver settings.
     pub gas: GasSpec,
-    /// Inlets on the bottom wall.
-    pub inlets: Vec<Inlet>,
+    /// Inlets on the bottom wall, each with a constant or scheduled face (`velocity`)
+    /// or superficial (`superficial`) speed (see [`InletSpec`]).
+    pub inlets: Vec<InletSpec>,
     /// The particles and their start lattice.
     pub particles: ParticleSpec,
     /// The contact law (particle–particle and particle–wall).
@@ -78,6 +92,14 @@ pub struct OutputSpec {
     /// Fluid steps between rows of `probes.csv`.
     #[serde(default = "default_probe_every")]
     pub probe_every: u64,
+}
+
+fn default_format() -> u32 {
+    SCENE_FORMAT
+}
+
+fn default_gravity() -> [f64; 3] {
+    DEFAULT_GRAVITY
 }
 
 fn default_probe_every() -> u64 {
@@ -240,6 +262,8 @@ impl Default for Scene {
     /// fluid step 1e-5 s, Gidaspow drag.
     fn default() -> Self {
         Self {
+            format: SCENE_FORMAT,
+            gravity: DEFAULT_GRAVITY,
             bed: BedSpec {
                 width: 0.15,
                 height: 0.9,
@@ -255,7 +279,7 @@ impl Default for Scene {
                 convection: Convection::VanLeer,
                 pressure_form: None,
             },
-            inlets: vec![Inlet::new(0.07, 0.08, 48.0)],
+            inlets: vec![InletSpec::constant(0.07, 0.08, 48.0)],
             particles: ParticleSpec::from_lattice(&dem_contact::bed::Lattice::seed_bed()),
             contact: ContactLaw::seed(),
             dem: DemSpec {
@@ -287,6 +311,14 @@ pub enum SceneError {
     /// TOML that does not parse or does not fit the scene (line and column included).
     #[error("scene file: {0}")]
     Parse(String),
+    /// A scene file of another format version than this build reads.
+    #[error("scene file: format = {found}, but this build reads scene format {supported} only")]
+    Format {
+        /// The `format` given.
+        found: String,
+        /// [`SCENE_FORMAT`].
+        supported: u32,
+    },
     /// A key that a scene does not have.
     #[error("unknown scene key '{key}'; valid keys: {}", valid.join(", "))]
     UnknownKey {
@@ -348,10 +380,21 @@ impl Scene {
         Ok(s)
     }
 
-    /// Parses TOML (unknown keys refused) and validates.
+    /// Parses TOML (unknown keys refused) and validates. The `format` key is checked
+    /// first, so a file of another version is refused as such, both versions named.
     pub fn from_toml(text: &str) -> Result<Self, SceneError> {
-        let s: Scene =
-            toml::from_str(text).map_err(|e| SceneError::Parse(clip_lines(&e.to_string())))?;
+        let parse = |e: toml::de::Error| SceneError::Parse(clip_lines(&e.to_string()));
+        let doc: toml::Table = toml::from_str(text).map_err(parse)?;
+        match doc.get("format") {
+            None | Some(toml::Value::Integer(1)) => {}
+            Some(other) => {
+                return Err(SceneError::Format {
+                    found: clip_lines(&other.to_string()),
+                    supported: SCENE_FORMAT,
+                });
+            }
+        }
+        let s: Scene = toml::from_str(text).map_err(parse)?;
         s.validate()?;
         Ok(s)
     }
@@ -420,11 +463,47 @@ impl Scene {
         )
     }
 
+    /// The face velocity (m/s) of inlet `k` at bed time `t`: its `velocity`, or its
+    /// `superficial` times `bed.width` over the width of the faces it covers.
+    #[must_use]
+    pub fn inlet_face_velocity(&self, k: usize, t: f64) -> f64 {
+        let v = &self.inlets[k].velocity;
+        let factor = v.face_factor(self.bed.width, self.inlet_covered_width(k));
+        v.profile().at(t) * factor
+    }
+
+    /// Width (m) of the bottom faces inlet `k` covers (those whose centres lie in its
+    /// range): its volume flow per thickness is the face velocity times this.
+    #[must_use]
+    pub fn inlet_covered_width(&self, k: usize) -> f64 {
+        self.inlet_columns(k).len() as f64 * (self.bed.width / self.grid.nx as f64)
+    }
+
+    /// The gas solver's inlets at bed time `t` (face velocities).
+    #[must_use]
+    pub fn gas_inlets(&self, t: f64) -> Vec<fv_gas::Inlet> {
+        (0..self.inlets.len())
+            .map(|k| {
+                let i = &self.inlets[k];
+                fv_gas::Inlet::new(i.x_min, i.x_max, self.inlet_face_velocity(k, t))
+            })
+            .collect()
+    }
+
+    /// The weight per bed cross-section (Pa) of particles of total `mass` (kg): what
+    /// a fluidized bed's pressure drop carries, along −y.
+    #[must_use]
+    pub fn weight_per_area(&self, mass: f64) -> f64 {
+        mass * -self.gravity[1] / (self.bed.width * self.bed.thickness)
+    }
+
     /// A hash of everything that shapes the packed bed (container, particles, contact
-    /// law, DEM numerics, preparation), to key the prepared bed file.
+    /// law, DEM numerics, preparation, and gravity when not the default), to key the
+    /// prepared bed file. The default gravity is left out of the hash so that the beds
+    /// prepared before gravity was a scene key keep their names.
     #[must_use]
     pub fn bed_key(&self) -> String {
-        let shaping = serde_json::to_string(&(
+        let mut shaping = serde_json::to_string(&(
             self.bed,
             self.particles,
             self.contact,
@@ -432,6 +511,9 @@ impl Scene {
             self.preparation,
         ))
         .expect("serialises");
+        if self.gravity != DEFAULT_GRAVITY {
+            shaping += &serde_json::to_string(&self.gravity).expect("serialises");
+        }
         let mut h = 0xcbf2_9ce4_8422_2325u64;
         for b in shaping.bytes() {
             h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);

@@ -34,7 +34,7 @@ pub struct PreparedBed {
 fn world_settings(scene: &Scene) -> WorldSettings {
     let mut s = WorldSettings::new(scene.contact, scene.dem.dimension)
         .with_integrator(scene.dem.integrator)
-        .with_gravity(crate::scene::GRAVITY);
+        .with_gravity(scene.gravity);
     s.skin_fraction = scene.dem.skin_fraction;
     s
 }
@@ -200,14 +200,14 @@ impl Simulation {
         let settings = GasSettings {
             rho: scene.gas_density(),
             mu: scene.gas.viscosity,
-            gravity: crate::scene::GRAVITY,
+            gravity: scene.gravity,
             pressure_form,
             convection: scene.gas.convection,
             correctors: scene.gas.correctors,
             ..GasSettings::air()
         };
         let bc = Boundaries {
-            inlets: scene.inlets.clone(),
+            inlets: scene.gas_inlets(0.0),
             top: Top::Outlet { pressure: 0.0 },
         };
         let mut gas = GasSolver::try_new(grid, settings, bc)?;
@@ -255,6 +255,8 @@ impl Simulation {
     /// from the new gas field, then the DEM sub-steps with it held (seed §2.4).
     pub fn step(&mut self) -> Result<Diagnostics, SimError> {
         let dt = self.scene.time.fluid_dt;
+        self.set_inlets((self.steps + 1) as f64 * dt)
+            .map_err(|e| SimError::at(self.steps, self.t, e))?;
         {
             let p = self.world.particles();
             let st = &mut self.stencils;
@@ -321,6 +323,20 @@ impl Simulation {
             mass_residual: report.mass_residual,
             gas_substeps: report.substeps,
         })
+    }
+
+    /// Sets each inlet's face velocity to its schedule's value at bed time `t` (the end
+    /// of the coming step, where the implicit gas step sets its boundary values),
+    /// touching only those that change: a constant inlet keeps the bits it was built
+    /// with, and a restored run sets the same values as the run it continues.
+    fn set_inlets(&mut self, t: f64) -> Result<(), SimError> {
+        for k in 0..self.scene.inlets.len() {
+            let v = self.scene.inlet_face_velocity(k, t);
+            if v.to_bits() != self.gas.boundaries().inlets[k].velocity.to_bits() {
+                self.gas.set_inlet_velocity(k, v)?;
+            }
+        }
+        Ok(())
     }
 
     /// Refuses to go on with a particle outside the bed (one the walls could not hold:

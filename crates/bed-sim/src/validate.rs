@@ -146,14 +146,27 @@ pub const MAX_CELLS: u64 = 4_000_000;
 pub const MAX_INLETS: usize = 64;
 /// Most gas probes.
 pub const MAX_PROBES: usize = 256;
-/// Fastest inlet velocity (m/s): the gas is solved at constant density, valid below a
-/// Mach number of about 0.45.
+/// Fastest inlet face velocity (m/s): the gas is solved at constant density, valid below
+/// a Mach number of about 0.45.
 pub const MAX_INLET_VELOCITY: f64 = 150.0;
+/// Most points of an inlet schedule.
+pub const MAX_SCHEDULE_POINTS: usize = 100_000;
+/// Largest gravity component (m/s²).
+pub const MAX_GRAVITY: f64 = 1000.0;
 
 impl Scene {
     /// Checks every value's range and the consistency of the geometry; the error names
     /// the key, the value and the allowed range.
     pub fn validate(&self) -> Result<(), SceneError> {
+        require(
+            self.format == crate::SCENE_FORMAT,
+            "format",
+            self.format,
+            format!(
+                "{} (the scene format this build reads)",
+                crate::SCENE_FORMAT
+            ),
+        )?;
         self.validate_scalars()?;
         self.validate_gas_density()?;
         self.validate_counts()?;
@@ -170,7 +183,15 @@ impl Scene {
     fn validate_scalars(&self) -> Result<(), SceneError> {
         let (b, g, p) = (&self.bed, &self.gas, &self.particles);
         let (d, c, t, pr) = (&self.dem, &self.coupling, &self.time, &self.preparation);
+        let gravity = |d: usize, key| {
+            Rule::new(key, self.gravity[d], "m/s^2")
+                .ge(-MAX_GRAVITY)
+                .le(MAX_GRAVITY)
+        };
         all(&[
+            gravity(0, "gravity.0"),
+            gravity(1, "gravity.1"),
+            gravity(2, "gravity.2"),
             Rule::new("bed.width", b.width, "m").gt(0.0).le(100.0),
             Rule::new("bed.height", b.height, "m").gt(0.0).le(100.0),
             Rule::new("bed.thickness", b.thickness, "m")
@@ -360,12 +381,6 @@ impl Scene {
                 Rule::new("inlets.x_max", inlet.x_max, "m")
                     .le(b.width)
                     .why("the orifice must lie on the bottom wall"),
-                Rule::new("inlets.velocity", inlet.velocity, "m/s")
-                    .ge(0.0)
-                    .le(MAX_INLET_VELOCITY)
-                    .why(
-                        "superficial; the gas is solved at constant density, valid below Mach 0.45",
-                    ),
             ])?;
             let span = format!("[{}, {}]", inlet.x_min, inlet.x_max);
             require(
@@ -398,6 +413,59 @@ impl Scene {
                     "inlets that do not share a bottom cell face (one velocity per face)",
                 )?;
             }
+            self.validate_inlet_speed(k)?;
+        }
+        Ok(())
+    }
+
+    /// The speed of inlet `k`, constant or at every schedule point: finite, within
+    /// [0, MAX_INLET_VELOCITY] as a face velocity; a schedule's times finite, >= 0 and
+    /// strictly increasing, with 1 to MAX_SCHEDULE_POINTS points.
+    fn validate_inlet_speed(&self, k: usize) -> Result<(), SceneError> {
+        use crate::{InletVelocity, VelocityProfile};
+        let v = &self.inlets[k].velocity;
+        let factor = v.face_factor(self.bed.width, self.inlet_covered_width(k));
+        let (key, t_key, why) = match v {
+            InletVelocity::Face(_) => (
+                "inlets.velocity",
+                "inlets.velocity.points.t",
+                "the face (jet) velocity; the gas is solved at constant density, valid below Mach 0.45",
+            ),
+            InletVelocity::Superficial(_) => (
+                "inlets.superficial",
+                "inlets.superficial.points.t",
+                "the flow over the bed's cross-section: the face velocity superficial x bed.width / covered width must stay within 150 m/s (constant density, Mach 0.45)",
+            ),
+        };
+        let at = |i: usize| match v.profile() {
+            VelocityProfile::Constant(_) => format!("inlet {}", k + 1),
+            VelocityProfile::Schedule(_) => format!("inlet {}, point {}", k + 1, i + 1),
+        };
+        for (i, &u) in v.profile().values().iter().enumerate() {
+            Rule::new(key, u, "m/s")
+                .ge(0.0)
+                .le(MAX_INLET_VELOCITY / factor)
+                .why(why)
+                .check()
+                .map_err(|e| located(e, &at(i)))?;
+        }
+        let VelocityProfile::Schedule(s) = v.profile() else {
+            return Ok(());
+        };
+        require(
+            (1..=MAX_SCHEDULE_POINTS).contains(&s.points.len()),
+            key,
+            format!("a schedule of {} points (inlet {})", s.points.len(), k + 1),
+            format!("1 to {MAX_SCHEDULE_POINTS} points"),
+        )?;
+        for (i, p) in s.points.iter().enumerate() {
+            let rule = Rule::new(t_key, p.t, "s").why("bed time; point times strictly increasing");
+            let rule = if i == 0 {
+                rule.ge(0.0)
+            } else {
+                rule.gt(s.points[i - 1].t)
+            };
+            rule.check().map_err(|e| located(e, &at(i)))?;
         }
         Ok(())
     }
@@ -475,6 +543,22 @@ impl Scene {
             )?;
         }
         Ok(())
+    }
+}
+
+/// `e` with `where_` (which inlet, which point) added to its value.
+fn located(e: SceneError, where_: &str) -> SceneError {
+    match e {
+        SceneError::Range {
+            key,
+            value,
+            allowed,
+        } => SceneError::Range {
+            key,
+            value: format!("{value} ({where_})"),
+            allowed,
+        },
+        other => other,
     }
 }
 

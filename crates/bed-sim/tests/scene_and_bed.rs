@@ -1,8 +1,8 @@
 //! Scene validation, and a short coupled run of a small fluidized bed.
 
+use bed_sim::InletSpec;
 use bed_sim::{Scene, SceneError, Simulation, prepare};
 use dem_contact::Par;
-use fv_gas::Inlet;
 
 #[test]
 fn the_seed_scene_validates_and_round_trips() {
@@ -46,7 +46,7 @@ fn bad_scenes_name_the_key_the_value_and_the_range() {
     );
     let e = error_of(|s| s.particles.nx = usize::MAX);
     assert!(e.contains("particles.nx"), "{e}");
-    let e = error_of(|s| s.inlets.push(Inlet::new(0.075, 0.1, 5.0)));
+    let e = error_of(|s| s.inlets.push(InletSpec::constant(0.075, 0.1, 5.0)));
     assert!(e.contains("inlets") && e.contains("share"), "{e}");
     let probe = |name: &str, x: f64| bed_sim::Probe {
         name: name.into(),
@@ -69,7 +69,7 @@ fn bad_scenes_name_the_key_the_value_and_the_range() {
     );
     let e = error_of(|s| s.grid.nx = 60);
     assert!(e.contains("grid.nx/ny") && e.contains("diameter"), "{e}");
-    let e = error_of(|s| s.inlets = vec![Inlet::new(0.14, 0.16, 48.0)]);
+    let e = error_of(|s| s.inlets = vec![InletSpec::constant(0.14, 0.16, 48.0)]);
     assert!(e.contains("inlets") && e.contains("bottom wall"), "{e}");
     let e = error_of(|s| s.particles.nx = 40);
     assert!(e.contains("particles.nx") && e.contains("wide"), "{e}");
@@ -125,7 +125,7 @@ fn a_bed_fluidized_above_u_mf_carries_its_weight() {
     // 13 % of this small bed) are not weighed by it: the reference is the weight of the
     // particles above that line, averaged over the same window.
     let mut s = small_bed(25);
-    s.inlets = vec![Inlet::new(0.0, 0.06, 2.6)];
+    s.inlets = vec![InletSpec::constant(0.0, 0.06, 2.6)];
     s.preparation.t_min = 0.15;
     s.time.t_end = 0.8;
     s.time.t_startup = 0.15;
@@ -169,7 +169,7 @@ fn a_bed_fluidized_above_u_mf_carries_its_weight() {
 fn a_fluid_step_over_the_gas_limit_stops_the_run_unless_adaptive() {
     // The 48 m/s jet over 10 mm cells at a 4e-4 s fluid step: Courant ~2.
     let mut s = small_bed(10);
-    s.inlets = vec![Inlet::new(0.025, 0.035, 48.0)];
+    s.inlets = vec![InletSpec::constant(0.025, 0.035, 48.0)];
     s.preparation.t_min = 0.01;
     s.preparation.t_max = 0.02;
     s.time.fluid_dt = 4e-4;
@@ -193,7 +193,7 @@ fn a_restored_state_continues_bit_for_bit() {
     // Fluidized with a jet so contacts, history and the gas all change; the state goes
     // through postcard (the checkpoint format) on the way.
     let mut s = small_bed(10);
-    s.inlets = vec![Inlet::new(0.025, 0.035, 20.0)];
+    s.inlets = vec![InletSpec::constant(0.025, 0.035, 20.0)];
     s.preparation.t_min = 0.05;
     s.preparation.t_max = 0.1;
     s.validate().unwrap();
@@ -226,7 +226,7 @@ fn keys_are_set_by_their_dotted_names_and_unknown_ones_are_listed() {
     s.set("inlets.0.velocity", "30").unwrap();
     s.set("grid.nx", "30").unwrap();
     assert_eq!(s.coupling.drag, drag_correlations::DragModel::Ehkl);
-    assert_eq!(s.inlets[0].velocity, 30.0);
+    assert_eq!(s.inlet_face_velocity(0, 0.0), 30.0);
     assert_eq!(s.grid.nx, 30);
     match s.contact {
         dem_contact::ContactLaw::Linear(l) => assert_eq!(l.k_n, 1.28e6),
