@@ -848,3 +848,102 @@ fn a_scheduled_run_stopped_and_resumed_is_the_run_never_stopped() {
         "{scene_out}"
     );
 }
+
+#[test]
+fn defluidize_writes_one_row_per_step_and_a_plot_and_report_repeats_it() {
+    let dir = temp("defluidize");
+    let scene = dir.join("tiny.toml");
+    std::fs::write(&scene, tiny_scene()).unwrap();
+    let out = dir.join("out");
+    let beds = dir.join("beds");
+    let args = [
+        "defluidize",
+        scene.to_str().unwrap(),
+        "--beds",
+        beds.to_str().unwrap(),
+        "--from",
+        "3.2",
+        "--to",
+        "1.2",
+        "--steps",
+        "3",
+        "--hold",
+        "0.004",
+        "--settle",
+        "0.001",
+        "--set",
+        "output.diagnostics_every=10",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    let o = fluidbed(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).trim()).unwrap();
+    assert_eq!(json["steps"], 3);
+    // Three points are too few for two lines and their uncertainty: no number.
+    assert!(json["u_mf_m_s"].is_null());
+    assert!(
+        json["u_mf_note"].as_str().unwrap().contains("at least 5"),
+        "{json}"
+    );
+    assert_eq!(json["u_mf_seed_table_4_m_s"]["gidaspow"], 1.7);
+    // The drag laws' u_mf for the packed bed's porosity, when the bed has a bulk.
+    match json["porosity"].as_f64() {
+        Some(eps) => {
+            assert!(eps > 0.3 && eps < 0.6, "{eps}");
+            let ergun = json["u_mf_ergun_m_s"].as_f64().unwrap();
+            assert!(ergun > 0.5 && ergun < 5.0, "{ergun}");
+        }
+        None => assert!(json["u_mf_ergun_m_s"].is_null()),
+    }
+    let csv = std::fs::read_to_string(out.join("defluidization.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "u_superficial_m_s,dp_mean_pa,dp_std_pa,bed_height_m"
+    );
+    assert_eq!(lines.len(), 4, "{csv}");
+    let u: Vec<f64> = lines[1..]
+        .iter()
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    for (got, want) in u.iter().zip([3.2, 2.2, 1.2]) {
+        assert!((got - want).abs() < 1e-12, "{u:?}");
+    }
+    for l in &lines[1..] {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        assert!(v.iter().all(|x| x.is_finite()) && v[3] > 0.0, "{l}");
+    }
+    assert!(out.join("defluidization.png").exists());
+    // The run's scene steps the jet: 3.2 m/s superficial over the 6 cm bed through one
+    // 10 mm face is 19.2 m/s, written as the superficial schedule.
+    let s = std::fs::read_to_string(out.join("scene.toml")).unwrap();
+    assert!(
+        s.contains("superficial") && s.contains("interpolation = \"steps\""),
+        "{s}"
+    );
+    // The report of the folder writes the same curve again.
+    std::fs::remove_file(out.join("defluidization.csv")).unwrap();
+    let o = fluidbed(&["report", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(out.join("defluidization.csv")).unwrap(),
+        csv
+    );
+    // Bad options are refused by name before anything runs.
+    for (opt, val, key) in [
+        ("--to", "4", "--from"),
+        ("--steps", "1", "--steps"),
+        ("--settle", "0.004", "--hold"),
+        ("--to", "0", "--to"),
+    ] {
+        let mut bad: Vec<&str> = args.to_vec();
+        let i = bad.iter().position(|a| *a == opt).unwrap();
+        bad[i + 1] = val;
+        let o = fluidbed(&bad);
+        assert!(!o.status.success());
+        assert!(stderr(&o).contains(key), "{opt} {val}: {}", stderr(&o));
+    }
+}

@@ -1,5 +1,6 @@
 //! Subcommands of the `fluidbed` binary.
 
+mod defluidize;
 mod drag;
 pub mod list;
 mod plot;
@@ -29,6 +30,10 @@ enum Command {
     /// jump of dp) as JSON, with PNG plots (dp, its spectrum, bed height, particle
     /// snapshots) in DIR/report/ and a Markdown summary DIR/report.md.
     Report(report::ReportArgs),
+    /// Defluidize a scene (the seed's section 3.2, Fig. 5): one run whose superficial
+    /// velocity steps down from fluidized to packed, then per step the mean and std of
+    /// dp and the bed height (defluidization.csv, .png) and u_mf from two fitted lines.
+    Defluidize(defluidize::DefluidizeArgs),
     /// Tabulate drag correlations as CSV (model,eps_g,slip_m_s,re_p,beta_kg_m3_s,force_n).
     Drag(drag::DragArgs),
 }
@@ -73,5 +78,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Prepare(a) => run::prepare(a),
         Command::Scene(a) => run::scene(a),
         Command::Report(a) => report::report(a),
+        Command::Defluidize(a) => defluidize::defluidize(a),
     }
 }

@@ -8,7 +8,7 @@ use std::path::Path;
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
-fn font() {
+pub(super) fn font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // Only a malformed font file fails here, and the vendored one is fixed.
@@ -17,14 +17,14 @@ fn font() {
     });
 }
 
-fn err(path: &Path, e: impl std::fmt::Display) -> CliError {
+pub(super) fn err(path: &Path, e: impl std::fmt::Display) -> CliError {
     CliError::Io {
         path: path.display().to_string(),
         source: std::io::Error::other(e.to_string()),
     }
 }
 
-fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(super) fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = v
         .filter(|x| x.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {

@@ -99,6 +99,9 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
         jump: ws.largest_jump,
     };
     let bubbles = probe_bubbles(a.dir, t_startup)?;
+    if let Some(plan) = bed_sim::defluidization::read_plan(a.dir).map_err(CliError::Sim)? {
+        super::defluidize::analyse(a.dir, &plan)?;
+    }
     let (md, trace, spec) = draw(a, t, dp, w, dt, &stats)?;
     println!(
         "{}",

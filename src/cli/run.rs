@@ -24,14 +24,14 @@ pub struct SceneArgs {
     set: Vec<String>,
     /// Folder of prepared beds, shared between runs.
     #[arg(long, default_value = "runs/beds")]
-    beds: PathBuf,
+    pub(super) beds: PathBuf,
     /// Threads (results are identical for any count), at most the machine's cores.
     #[arg(long, default_value_t = 1)]
     threads: usize,
     /// Run even when the cost estimate is over its limits (a day of wall time, 20 GB,
     /// 20 000 files), and let `run` overwrite a folder that holds a run.
     #[arg(long)]
-    force: bool,
+    pub(super) force: bool,
 }
 
 /// The run-only overrides.
@@ -58,7 +58,7 @@ pub struct RunOverrides {
 }
 
 impl SceneArgs {
-    fn load(&self, run: Option<&RunOverrides>) -> Result<Scene, CliError> {
+    pub(super) fn load(&self, run: Option<&RunOverrides>) -> Result<Scene, CliError> {
         let (base, label) = match &self.scene {
             Some(path) => {
                 let text = std::fs::read_to_string(path).map_err(|source| CliError::Io {
@@ -98,7 +98,7 @@ impl SceneArgs {
         })
     }
 
-    fn par(&self) -> Result<(Par, rayon::ThreadPool), CliError> {
+    pub(super) fn par(&self) -> Result<(Par, rayon::ThreadPool), CliError> {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         if self.threads == 0 || self.threads > cores {
             return Err(CliError::BadOption {
@@ -119,7 +119,7 @@ impl SceneArgs {
     }
 
     /// Prints the cost estimate and refuses one over the limits unless `--force`.
-    fn check_cost(
+    pub(super) fn check_cost(
         &self,
         scene: &Scene,
         preparation_only: bool,

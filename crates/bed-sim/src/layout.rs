@@ -31,7 +31,7 @@ pub const REPORT_DIR: &str = "report";
 
 /// Every file or folder a run (or its report) may leave, including the temporary
 /// files of atomic writes.
-pub const RUN_FILES: [&str; 15] = [
+pub const RUN_FILES: [&str; 20] = [
     SCENE,
     PRESSURE_DROP,
     DIAGNOSTICS,
@@ -47,6 +47,11 @@ pub const RUN_FILES: [&str; 15] = [
     VTK_DIR,
     REPORT_MD,
     REPORT_DIR,
+    crate::defluidization::PLAN_FILE,
+    "defluidize.tmp",
+    crate::defluidization::CURVE_CSV,
+    "defluidization.tmp",
+    crate::defluidization::CURVE_PNG,
 ];
 
 /// The first file of a run found in `dir`, if any: such a folder holds a run (perhaps

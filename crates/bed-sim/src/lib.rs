@@ -45,6 +45,7 @@ pub mod analysis;
 pub mod bed;
 mod checkpoint;
 pub mod cost;
+pub mod defluidization;
 mod inlet;
 pub mod io;
 mod keys;
@@ -53,6 +54,7 @@ mod overrides;
 mod run;
 mod scene;
 mod sim;
+pub mod umf;
 mod validate;
 pub mod vtk;
 
