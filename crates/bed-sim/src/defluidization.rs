@@ -78,17 +78,18 @@ impl Plan {
     /// Refuses anything but `from > to > 0`, `steps >= 2`, `hold > settle > 0`, all
     /// finite, the option named.
     pub fn validate(&self) -> Result<(), SceneError> {
+        // All finite first: the comparisons below then see no NaN.
         let finite = [self.from, self.to, self.hold, self.settle]
             .iter()
             .all(|x| x.is_finite());
-        if !finite || !(self.to > 0.0) {
+        if !finite || self.to <= 0.0 {
             return Err(option(
                 "--to",
                 self.to,
                 "finite and > 0 m/s (with finite --from, --hold, --settle)",
             ));
         }
-        if !(self.from > self.to) {
+        if self.from <= self.to {
             return Err(option(
                 "--from",
                 self.from,
@@ -105,10 +106,10 @@ impl Plan {
                 ">= 2 velocities, --from and --to included",
             ));
         }
-        if !(self.settle > 0.0) {
+        if self.settle <= 0.0 {
             return Err(option("--settle", self.settle, "> 0 s"));
         }
-        if !(self.hold > self.settle) {
+        if self.hold <= self.settle {
             return Err(option(
                 "--hold",
                 self.hold,

@@ -225,7 +225,7 @@ pub fn umf_balance(model: DragModel, bed: &PackedBedProps) -> Result<f64, UmfErr
         Ok(model.beta(&s) * slip - weight)
     };
     let (mut lo, mut hi) = (0.0, 100.0);
-    if !(weight > 0.0) || excess(hi)? < 0.0 {
+    if weight.is_nan() || weight <= 0.0 || excess(hi)? < 0.0 {
         return Err(UmfError::Balance(format!(
             "no velocity up to {hi} m/s carries a bed weight of {weight} Pa/m with {model} drag"
         )));
