@@ -1,5 +1,6 @@
 //! Subcommands of the `fluidbed` binary.
 
+mod defluidize;
 mod drag;
 pub mod list;
 mod plot;
@@ -37,6 +38,10 @@ enum Command {
     /// time, resumes stopped ones and skips finished ones when repeated; --plan exports
     /// it for Slurm and GNU parallel, --case I runs one case.
     Sweep(sweep::SweepArgs),
+    /// Defluidize a scene (the seed's section 3.2, Fig. 5): one run whose superficial
+    /// velocity steps down from fluidized to packed, then per step the mean and std of
+    /// dp and the bed height (defluidization.csv, .png) and u_mf from two fitted lines.
+    Defluidize(defluidize::DefluidizeArgs),
     /// Tabulate drag correlations as CSV (model,eps_g,slip_m_s,re_p,beta_kg_m3_s,force_n).
     Drag(drag::DragArgs),
 }
@@ -95,5 +100,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Scene(a) => run::scene(a),
         Command::Report(a) => report::report(a),
         Command::Sweep(a) => sweep::sweep(a),
+        Command::Defluidize(a) => defluidize::defluidize(a),
     }
 }
