@@ -121,7 +121,9 @@ fn run_writes_every_output_and_report_reads_it() {
         assert!(v.len() == 2 && v[1].is_finite());
     }
     let diag = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
-    assert!(diag.starts_with("t_s,dp_pa,bed_height_m,kinetic_energy_j,mass_residual\n"));
+    assert!(diag.starts_with(
+        "t_s,dp_pa,bed_height_m,kinetic_energy_j,mass_residual,particles_outside_grid\n"
+    ));
     assert_eq!(diag.lines().count(), 1 + 50);
     let finals = std::fs::read_to_string(out.join("final_particles.csv")).unwrap();
     assert_eq!(finals.lines().count(), 1 + 300);
@@ -345,12 +347,12 @@ fn a_killed_run_resumes_bit_for_bit() {
         "killed before the end"
     );
     let rows_at_kill = whole_rows(&killed.join("pressure_drop.csv"), 2);
-    whole_rows(&killed.join("diagnostics.csv"), 5);
+    whole_rows(&killed.join("diagnostics.csv"), 6);
     assert!(rows_at_kill < 25_000);
     let resume = ["run", "--resume", killed.to_str().unwrap(), "--quiet"].map(String::from);
     kill_after_checkpoints(&resume, &ck, 3, 61);
     let rows_at_second_kill = whole_rows(&killed.join("pressure_drop.csv"), 2);
-    whole_rows(&killed.join("diagnostics.csv"), 5);
+    whole_rows(&killed.join("diagnostics.csv"), 6);
     assert!(
         rows_at_second_kill > rows_at_kill && rows_at_second_kill < 25_000,
         "{rows_at_kill} then {rows_at_second_kill} rows"

@@ -46,6 +46,34 @@ pub struct Limits {
     pub files: u64,
 }
 
+impl Limits {
+    /// The first limit that `wall` seconds of wall time on one core, `bytes` written
+    /// and `files` written break, said for `what` ("run", "sweep"); `None` within all.
+    #[must_use]
+    pub fn exceeded(&self, what: &str, wall: f64, bytes: f64, files: u64) -> Option<String> {
+        if wall.is_nan() || wall > self.wall_seconds {
+            return Some(format!(
+                "the {what} would take about {} of wall time on one core, over the limit of {}",
+                hours(wall),
+                hours(self.wall_seconds)
+            ));
+        }
+        if bytes.is_nan() || bytes > self.output_bytes {
+            return Some(format!(
+                "the {what} would write {:.1} GB, over the limit of {:.0} GB",
+                bytes / 1e9,
+                self.output_bytes / 1e9
+            ));
+        }
+        (files > self.files).then(|| {
+            format!(
+                "the {what} would write {files} files, over the limit of {}",
+                self.files
+            )
+        })
+    }
+}
+
 /// The default limits: a day of wall time, 20 GB, 20 000 files.
 pub const LIMITS: Limits = Limits {
     wall_seconds: 86_400.0,
@@ -140,7 +168,8 @@ impl Scene {
     }
 }
 
-fn hours(s: f64) -> String {
+/// A wall time for the user: seconds, minutes or hours.
+pub(crate) fn hours(s: f64) -> String {
     if s < 120.0 {
         format!("{s:.0} s")
     } else if s < 7200.0 {
@@ -170,34 +199,14 @@ impl Estimate {
     /// Refuses an estimate over `limits`, saying which limit, by how much, and what to
     /// change.
     pub fn check(&self, limits: &Limits) -> Result<(), SimError> {
-        let over = |what: String| {
-            Err(SimError::TooCostly(format!(
+        let wall = self.preparation_seconds + self.run_seconds;
+        match limits.exceeded("run", wall, self.output_bytes, self.files) {
+            None => Ok(()),
+            Some(what) => Err(SimError::TooCostly(format!(
                 "{what}; {}. Shorten time.t_end, raise time.fluid_dt or output intervals, soften contact.k_n or lower dem.steps_per_collision, or pass --force to run it anyway",
                 self.describe()
-            )))
-        };
-        let wall = self.preparation_seconds + self.run_seconds;
-        if wall.is_nan() || wall > limits.wall_seconds {
-            return over(format!(
-                "the run would take about {} on one core, over the limit of {}",
-                hours(wall),
-                hours(limits.wall_seconds)
-            ));
+            ))),
         }
-        if self.output_bytes.is_nan() || self.output_bytes > limits.output_bytes {
-            return over(format!(
-                "the run would write {:.1} GB, over the limit of {:.0} GB",
-                self.output_bytes / 1e9,
-                limits.output_bytes / 1e9
-            ));
-        }
-        if self.files > limits.files {
-            return over(format!(
-                "the run would write {} files, over the limit of {}",
-                self.files, limits.files
-            ));
-        }
-        Ok(())
     }
 }
 

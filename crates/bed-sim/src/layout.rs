@@ -8,7 +8,8 @@ use std::path::Path;
 pub const SCENE: &str = "scene.toml";
 /// `t_s,dp_pa` every fluid step.
 pub const PRESSURE_DROP: &str = "pressure_drop.csv";
-/// `t_s,dp_pa,bed_height_m,kinetic_energy_j,mass_residual` every `output.diagnostics_every` steps.
+/// `t_s,dp_pa,bed_height_m,kinetic_energy_j,mass_residual,particles_outside_grid` every
+/// `output.diagnostics_every` steps.
 pub const DIAGNOSTICS: &str = "diagnostics.csv";
 /// The gas probes' samples (`output.probes`), when the scene has any.
 pub const PROBES: &str = "probes.csv";

@@ -73,7 +73,8 @@ fn every_steps(every: f64, dt: f64) -> u64 {
 /// The CSV header of `pressure_drop.csv`.
 const DP_HEADER: &str = "t_s,dp_pa";
 /// The CSV header of `diagnostics.csv`.
-const DIAG_HEADER: &str = "t_s,dp_pa,bed_height_m,kinetic_energy_j,mass_residual";
+const DIAG_HEADER: &str =
+    "t_s,dp_pa,bed_height_m,kinetic_energy_j,mass_residual,particles_outside_grid";
 
 /// Runs `scene` from the packed `bed` to `scene.time.t_end`. With `out` (a folder
 /// prepared by [`layout::prepare_out_dir`]), writes `scene.toml`, `pressure_drop.csv`
@@ -406,12 +407,13 @@ fn drive(
             l.dp.row(format_args!("{:.decimals$},{}", d.t, d.dp));
             if k.is_multiple_of(scene.output.diagnostics_every) {
                 l.diag.row(format_args!(
-                    "{:.decimals$},{},{},{},{:e}",
+                    "{:.decimals$},{},{},{},{:e},{}",
                     d.t,
                     d.dp,
                     sim.bed_height(),
                     sim.kinetic_energy(),
-                    d.mass_residual
+                    d.mass_residual,
+                    d.particles_outside_grid
                 ));
             }
             if let Some(pl) = l.probes.as_mut()

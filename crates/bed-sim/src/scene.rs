@@ -97,6 +97,12 @@ pub struct OutputSpec {
     /// Fluid steps between rows of `probes.csv`.
     #[serde(default = "default_probe_every")]
     pub probe_every: u64,
+    /// The pair of pressure probes of `dp` (`pressure_drop.csv`, the statistics): the
+    /// heights (m) of the lower and the upper cell row whose mean gas pressures it
+    /// subtracts, `[lower, upper]`. Unset: the bottom and the top row of cells, as the
+    /// seed measures it (§3.4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dp_rows: Option<[f64; 2]>,
     /// Fluid steps between the samples of the time-averaged fields (`averages.vti`:
     /// mean porosity, gas velocity and particle velocity per cell over the statistics
     /// window, from `time.t_startup`); 0 averages nothing.
@@ -134,6 +140,7 @@ impl Default for OutputSpec {
             checkpoint_every: default_checkpoint_every(),
             probes: Vec::new(),
             probe_every: default_probe_every(),
+            dp_rows: None,
             average_every: default_probe_every(),
         }
     }

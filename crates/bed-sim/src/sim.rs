@@ -18,6 +18,10 @@ pub struct Diagnostics {
     pub mass_residual: f64,
     /// Gas sub-steps of the fluid step (1 unless `time.adaptive_gas_dt` cut it).
     pub gas_substeps: usize,
+    /// Particles whose centre lay outside the gas grid's box when the step coupled them
+    /// (each coupled to the nearest edge cell instead; a centre may stick out of the bed
+    /// by less than its radius while it presses on a wall).
+    pub particles_outside_grid: usize,
 }
 
 /// The packed bed of a scene's preparation.
@@ -307,6 +311,7 @@ impl Simulation {
                 });
             coupled.map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
         }
+        let outside = self.stencils.outside();
         if let Some(c) = self.ex.implicit.iter().position(|a| !a.is_finite()) {
             return Err(SimError::NonFinite {
                 step: self.steps,
@@ -356,6 +361,7 @@ impl Simulation {
             dp: self.pressure_drop(),
             mass_residual: report.mass_residual,
             gas_substeps: report.substeps,
+            particles_outside_grid: outside,
         })
     }
 
@@ -399,13 +405,25 @@ impl Simulation {
         }
     }
 
-    /// Mean gas pressure of the bottom row of cells minus that of the top row (Pa).
+    /// Mean gas pressure of the lower cell row of `output.dp_rows` (by default the
+    /// bottom row) minus that of the upper one (by default the top row) (Pa).
     #[must_use]
     pub fn pressure_drop(&self) -> f64 {
         let g = self.gas.grid();
         let p = self.gas.pressure();
         let row = |j: usize| (0..g.n[0]).map(|i| p[g.cell(i, j, 0)]).sum::<f64>() / g.n[0] as f64;
-        row(0) - row(g.n[1] - 1)
+        let (lower, upper) = self.dp_rows();
+        row(lower) - row(upper)
+    }
+
+    /// The cell rows of the pressure drop's pair of probes.
+    fn dp_rows(&self) -> (usize, usize) {
+        let g = self.gas.grid();
+        let row = |y: f64| g.ijk(g.locate([0.0, y, 0.0]))[1];
+        match self.scene.output.dp_rows {
+            Some([lower, upper]) => (row(lower), row(upper)),
+            None => (0, g.n[1] - 1),
+        }
     }
 
     /// Mean of the column tops of the bed (m), as [`crate::bed::measure`].

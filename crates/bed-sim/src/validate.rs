@@ -527,6 +527,29 @@ impl Scene {
                     .why("inside the bed"),
             ])?;
         }
+        if let Some([lower, upper]) = o.dp_rows {
+            all(&[
+                Rule::new("output.dp_rows.0", lower, "m")
+                    .ge(0.0)
+                    .le(size.1)
+                    .why("inside the bed"),
+                Rule::new("output.dp_rows.1", upper, "m")
+                    .ge(0.0)
+                    .le(size.1)
+                    .why("inside the bed"),
+            ])?;
+            let row = |y: f64| {
+                (y / (size.1 / self.grid.ny as f64))
+                    .floor()
+                    .min(self.grid.ny as f64 - 1.0)
+            };
+            require(
+                row(lower) < row(upper),
+                "output.dp_rows",
+                format!("[{lower}, {upper}]"),
+                "a lower height in a lower cell row than the upper height",
+            )?;
+        }
         for (key, every, none) in [
             ("output.vtk_every", o.vtk_every, "0: no snapshots"),
             (

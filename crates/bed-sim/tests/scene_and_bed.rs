@@ -283,3 +283,55 @@ fn a_prepared_bed_fluidized_with_its_contacts_keeps_its_springs() {
         assert!(kept.step().unwrap().dp.is_finite());
     }
 }
+
+#[test]
+fn a_bed_inside_its_walls_has_no_particle_outside_the_gas_grid() {
+    // The count is the coupling's (`Stencils::outside`, tested with centres outside in
+    // coupling's tests/misuse.rs); a bed cannot be built with a centre beyond a wall, so
+    // here it must read 0 on every step of a bed pressed on its walls by the jet.
+    let mut s = small_bed(4);
+    s.inlets = vec![InletSpec::constant(0.025, 0.035, 20.0)];
+    s.preparation.t_min = 0.01;
+    s.preparation.t_max = 0.05;
+    let bed = prepare(&s, Par::Seq).unwrap();
+    let mut sim = Simulation::try_new(&s, bed.particles, Par::Seq).unwrap();
+    for _ in 0..50 {
+        assert_eq!(sim.step().unwrap().particles_outside_grid, 0);
+    }
+}
+
+#[test]
+fn the_pressure_drop_is_a_pair_of_row_probes() {
+    let mut s = small_bed(10);
+    s.inlets = vec![InletSpec::constant(0.025, 0.035, 20.0)];
+    s.preparation.t_min = 0.01;
+    s.preparation.t_max = 0.05;
+    let bed = prepare(&s, Par::Seq).unwrap();
+    let dp_of = |s: &Scene| {
+        let mut sim = Simulation::try_new(s, bed.particles.clone(), Par::Seq).unwrap();
+        (0..20)
+            .map(|_| sim.step().unwrap().dp)
+            .collect::<Vec<f64>>()
+    };
+    let default = dp_of(&s);
+    // The bottom and top rows' centres of the 15 rows of 20 mm, named by height.
+    let mut rows = s.clone();
+    rows.output.dp_rows = Some([0.01, 0.29]);
+    assert_eq!(dp_of(&rows), default);
+    // The lower half of the bed only: the bed's weight lies mostly below 0.15 m.
+    rows.output.dp_rows = Some([0.01, 0.15]);
+    let lower = dp_of(&rows);
+    assert!(
+        lower
+            .iter()
+            .zip(&default)
+            .all(|(a, b)| a.is_finite() && a != b)
+    );
+    let e = error_of(|s| s.output.dp_rows = Some([0.2, 0.1]));
+    assert!(
+        e.contains("output.dp_rows") && e.contains("lower cell row"),
+        "{e}"
+    );
+    let e = error_of(|s| s.output.dp_rows = Some([0.0, 5.0]));
+    assert!(e.contains("output.dp_rows.1") && e.contains('5'), "{e}");
+}

@@ -144,16 +144,6 @@ pub fn sweep_cost(cases: &[Case]) -> SweepCost {
     c
 }
 
-fn duration(s: f64) -> String {
-    if s < 120.0 {
-        format!("{s:.0} s")
-    } else if s < 7200.0 {
-        format!("{:.0} min", s / 60.0)
-    } else {
-        format!("{:.1} h", s / 3600.0)
-    }
-}
-
 impl SweepCost {
     /// One line for the user, with the wall time spread over `jobs` cases at a time.
     #[must_use]
@@ -163,10 +153,10 @@ impl SweepCost {
             "sweep estimate: {} cases, {} packed beds: about {} on one core in all (runs {}, preparations at most {}), about {} with {} at a time; {} files, {:.2} GB written",
             self.cases,
             self.beds,
-            duration(wall),
-            duration(self.run_seconds),
-            duration(self.preparation_seconds),
-            duration(wall / jobs.clamp(1, self.cases.max(1)) as f64),
+            crate::cost::hours(wall),
+            crate::cost::hours(self.run_seconds),
+            crate::cost::hours(self.preparation_seconds),
+            crate::cost::hours(wall / jobs.clamp(1, self.cases.max(1)) as f64),
             jobs.clamp(1, self.cases.max(1)),
             self.files,
             self.output_bytes / 1e9
@@ -175,34 +165,14 @@ impl SweepCost {
 
     /// Refuses a sweep over `limits` (core time, bytes, files), naming the limit.
     pub fn check(&self, limits: &Limits) -> Result<(), SweepError> {
-        let over = |what: String| {
-            Err(SweepError::Sim(SimError::TooCostly(format!(
+        let wall = self.run_seconds + self.preparation_seconds;
+        match limits.exceeded("sweep", wall, self.output_bytes, self.files) {
+            None => Ok(()),
+            Some(what) => Err(SweepError::Sim(SimError::TooCostly(format!(
                 "{what}; {}. Sweep fewer values or replicas, shorten --t-end, raise output intervals, or pass --force to run it anyway",
                 self.describe(1)
-            ))))
-        };
-        let wall = self.run_seconds + self.preparation_seconds;
-        if wall.is_nan() || wall > limits.wall_seconds {
-            return over(format!(
-                "the sweep would take about {} of wall time on one core, over the limit of {}",
-                duration(wall),
-                duration(limits.wall_seconds)
-            ));
+            )))),
         }
-        if self.output_bytes.is_nan() || self.output_bytes > limits.output_bytes {
-            return over(format!(
-                "the sweep would write {:.1} GB, over the limit of {:.0} GB",
-                self.output_bytes / 1e9,
-                limits.output_bytes / 1e9
-            ));
-        }
-        if self.files > limits.files {
-            return over(format!(
-                "the sweep would write {} files, over the limit of {}",
-                self.files, limits.files
-            ));
-        }
-        Ok(())
     }
 }
 
