@@ -99,6 +99,16 @@ pub fn in_id_order(p: &Particles) -> Particles {
     q
 }
 
+/// The cell rows of the pressure drop's pair of probes (`output.dp_rows`, by default
+/// the bottom and top rows).
+fn dp_rows(scene: &Scene, g: &Grid) -> (usize, usize) {
+    let row = |y: f64| g.ijk(g.locate([0.0, y, 0.0]))[1];
+    match scene.output.dp_rows {
+        Some([lower, upper]) => (row(lower), row(upper)),
+        None => (0, g.n[1] - 1),
+    }
+}
+
 /// A coupled CFD–DEM simulation of one scene.
 #[derive(Debug)]
 pub struct Simulation {
@@ -113,6 +123,8 @@ pub struct Simulation {
     ex: Exchange,
     forces: Vec<[f64; 3]>,
     substeps: usize,
+    /// The cell rows (lower, upper) whose mean pressures `dp` subtracts.
+    dp_rows: (usize, usize),
     t: f64,
     steps: u64,
     par: Par,
@@ -264,6 +276,7 @@ impl Simulation {
             ex: Exchange::none(grid.cells()),
             forces: vec![[0.0; 3]; n],
             substeps,
+            dp_rows: dp_rows(scene, &grid),
             t: 0.0,
             steps: 0,
             par,
@@ -412,18 +425,8 @@ impl Simulation {
         let g = self.gas.grid();
         let p = self.gas.pressure();
         let row = |j: usize| (0..g.n[0]).map(|i| p[g.cell(i, j, 0)]).sum::<f64>() / g.n[0] as f64;
-        let (lower, upper) = self.dp_rows();
+        let (lower, upper) = self.dp_rows;
         row(lower) - row(upper)
-    }
-
-    /// The cell rows of the pressure drop's pair of probes.
-    fn dp_rows(&self) -> (usize, usize) {
-        let g = self.gas.grid();
-        let row = |y: f64| g.ijk(g.locate([0.0, y, 0.0]))[1];
-        match self.scene.output.dp_rows {
-            Some([lower, upper]) => (row(lower), row(upper)),
-            None => (0, g.n[1] - 1),
-        }
     }
 
     /// Mean of the column tops of the bed (m), as [`crate::bed::measure`].
