@@ -119,7 +119,12 @@ impl SceneArgs {
             e.files = 0;
         }
         if !quiet {
-            eprintln!("{}", e.describe());
+            let line = if preparation_only {
+                e.describe_preparation()
+            } else {
+                e.describe()
+            };
+            eprintln!("{line}");
         }
         if self.force {
             return Ok(());

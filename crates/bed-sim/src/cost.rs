@@ -180,6 +180,18 @@ pub(crate) fn hours(s: f64) -> String {
 }
 
 impl Estimate {
+    /// One line for the user of a preparation alone (`fluidbed prepare`): particles and
+    /// the preparation's wall time; no fluid steps, snapshots or output.
+    #[must_use]
+    pub fn describe_preparation(&self) -> String {
+        format!(
+            "estimate: preparing {} particles with {} DEM sub-steps per fluid step: at most {} of wall time on one core",
+            self.particles,
+            self.dem_substeps,
+            hours(self.preparation_seconds),
+        )
+    }
+
     /// One line for the user: steps, wall time, output.
     #[must_use]
     pub fn describe(&self) -> String {

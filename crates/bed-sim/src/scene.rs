@@ -198,8 +198,12 @@ pub struct ParticleSpec {
     pub nx: usize,
     /// Rows of the start lattice.
     pub ny: usize,
-    /// Lattice spacing (m).
+    /// Lattice spacing (m): along x, and along y unless `spacing_y` is given.
     pub spacing: f64,
+    /// Row spacing along y (m), where it differs from `spacing` (unset: `spacing`).
+    /// `spacing_y = bed.height / ny` fills the container as the seed's lattice does.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing_y: Option<f64>,
     /// Diameter (m).
     pub diameter: f64,
     /// Density (kg/m³).
@@ -219,6 +223,7 @@ impl ParticleSpec {
             nx: l.nx,
             ny: l.ny,
             spacing: l.spacing,
+            spacing_y: l.spacing_y,
             diameter: 2.0 * l.radius,
             density: l.density,
             jitter: l.jitter,
@@ -481,6 +486,7 @@ impl Scene {
             nx: ps.nx,
             ny: ps.ny,
             spacing: ps.spacing,
+            spacing_y: ps.spacing_y,
             z: 0.5 * self.bed.thickness,
             radius: 0.5 * ps.diameter,
             density: ps.density,

@@ -301,13 +301,25 @@ impl Scene {
                 p.diameter
             ),
         )?;
+        if let Some(dy) = p.spacing_y {
+            require(
+                dy >= p.diameter && dy.is_finite(),
+                "particles.spacing_y",
+                dy,
+                format!(
+                    ">= the diameter {} m, so that the start lattice has no overlaps",
+                    p.diameter
+                ),
+            )?;
+        }
+        let dy = p.spacing_y.unwrap_or(p.spacing);
+        let gap = 0.5 * (p.spacing.min(dy) - p.diameter);
         require(
-            p.jitter < 0.5 * (p.spacing - p.diameter) + 1e-15,
+            p.jitter < gap + 1e-15,
             "particles.jitter",
             p.jitter,
             format!(
-                "in [0, (spacing - diameter)/2 = {}] m, so no two spheres start overlapping",
-                0.5 * (p.spacing - p.diameter)
+                "in [0, (smaller spacing - diameter)/2 = {gap}] m, so no two spheres start overlapping"
             ),
         )?;
         let need_w = p.nx as f64 * p.spacing;
@@ -317,7 +329,7 @@ impl Scene {
             p.nx,
             format!("the lattice is {need_w} m wide; the bed is {} m", b.width),
         )?;
-        let need_h = p.ny as f64 * p.spacing;
+        let need_h = p.ny as f64 * dy;
         require(
             need_h <= b.height,
             "particles.ny",

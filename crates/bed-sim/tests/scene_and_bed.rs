@@ -335,3 +335,45 @@ fn the_pressure_drop_is_a_pair_of_row_probes() {
     let e = error_of(|s| s.output.dp_rows = Some([0.0, 5.0]));
     assert!(e.contains("output.dp_rows.1") && e.contains('5'), "{e}");
 }
+
+/// `particles.spacing_y` spreads the lattice's rows apart: with the seed's 0.9 m / 80
+/// rows it fills the container (§3.1) while the columns keep their spacing; unset, the
+/// rows are `spacing` apart, the scene's bed unchanged; too close or too high rows are
+/// refused with the key named.
+#[test]
+fn the_lattice_rows_fill_the_container_with_spacing_y() {
+    let seed = Scene::default();
+    let mut tall = Scene::default();
+    tall.particles.spacing_y = Some(0.9 / 80.0);
+    tall.validate().unwrap();
+    let (a, b) = (
+        seed.lattice().build().unwrap(),
+        tall.lattice().build().unwrap(),
+    );
+    let top = |p: &dem_contact::Particles| p.pos.iter().map(|x| x[1]).fold(0.0, f64::max);
+    let right = |p: &dem_contact::Particles| p.pos.iter().map(|x| x[0]).fold(0.0, f64::max);
+    assert!(
+        top(&a) < 0.4 && top(&b) > 0.89 && top(&b) < 0.9,
+        "{} {}",
+        top(&a),
+        top(&b)
+    );
+    assert_eq!(right(&a), right(&b), "the columns are not moved");
+    assert_ne!(
+        seed.bed_key(),
+        tall.bed_key(),
+        "another lattice, another bed"
+    );
+    let mut same = Scene::default();
+    same.particles.spacing_y = None;
+    assert_eq!(same.bed_key(), seed.bed_key());
+    let e = error_of(|s| s.particles.spacing_y = Some(0.003));
+    assert!(
+        e.contains("particles.spacing_y") && e.contains("0.003"),
+        "{e}"
+    );
+    let e = error_of(|s| s.particles.spacing_y = Some(0.012));
+    assert!(e.contains("particles.ny") && e.contains("high"), "{e}");
+    let e = error_of(|s| s.particles.spacing_y = Some(f64::NAN));
+    assert!(e.contains("particles.spacing_y"), "{e}");
+}

@@ -133,28 +133,34 @@ impl Coupler {
         Ok(report)
     }
 
-    /// Gas velocity of cell `c`, the mean of its faces' (as [`GasSolver::cell_velocity`]).
+    /// Gas velocity of cell `c` from the face velocities `seen` (one array per
+    /// component, [`GasSolver::velocity_inside`]): the mean of its two faces'.
     #[inline]
-    fn cell_velocity(&self, gas: &GasSolver, c: usize) -> [f64; 3] {
+    fn cell_velocity(&self, seen: &[Vec<f64>; 3], c: usize) -> [f64; 3] {
         let faces = &self.cell_faces[c];
         let mut v = [0.0; 3];
         for d in 0..self.grid.dims {
-            let u = gas.velocity(d);
+            let u = &seen[d];
             v[d] = 0.5 * (u[faces[d][0]] + u[faces[d][1]]);
         }
         v
     }
 
-    /// Gas velocity at `x` (m/s).
+    /// Gas velocity at `x` (m/s, interstitial) as a particle there sees it: the
+    /// scheme's cell mean or bilinear interpolation of the face velocities, where an
+    /// inlet face carries the speed on its cell's side, `u / eps_c`
+    /// ([`GasSolver::velocity_inside`]), not its boundary value `u` at porosity 1.
     #[must_use]
     pub fn gas_velocity(&self, gas: &GasSolver, x: [f64; 3]) -> [f64; 3] {
         let g = &self.grid;
+        let mut seen: [Vec<f64>; 3] = Default::default();
+        fill_seen(gas, &mut seen);
         match self.settings.interpolation {
-            Interpolation::Cell => gas.cell_velocity(g.locate(x)),
+            Interpolation::Cell => self.cell_velocity(&seen, g.locate(x)),
             Interpolation::Linear => {
                 let mut u = [0.0; 3];
                 for d in 0..g.dims {
-                    let vel = gas.velocity(d);
+                    let vel = &seen[d];
                     stencil::face_weights(g, d, x, |f, ww| u[d] += ww * vel[f]);
                 }
                 u
@@ -162,15 +168,16 @@ impl Coupler {
         }
     }
 
-    /// Gas velocity at particle `i` of the stencils (m/s), as [`Coupler::gas_velocity`].
+    /// Gas velocity at particle `i` of the stencils, as [`Coupler::gas_velocity`],
+    /// from the face velocities the stencils hold (`st.seen`).
     #[inline]
-    fn gas_velocity_of(&self, st: &Stencils, gas: &GasSolver, i: usize) -> [f64; 3] {
+    fn gas_velocity_of(&self, st: &Stencils, i: usize) -> [f64; 3] {
         match self.settings.interpolation {
-            Interpolation::Cell => self.cell_velocity(gas, st.cell[i]),
+            Interpolation::Cell => self.cell_velocity(&st.seen, st.cell[i]),
             Interpolation::Linear => {
                 let mut u = [0.0; 3];
                 for d in 0..self.grid.dims {
-                    u[d] = st.face_velocity(&self.grid, i, d, gas.velocity(d));
+                    u[d] = st.face_velocity(&self.grid, i, d, &st.seen[d]);
                 }
                 u
             }
@@ -246,6 +253,7 @@ impl Coupler {
         error::same_grid(gas.grid(), &self.grid)?;
         error::length("eps", eps.len(), self.grid.cells())?;
         let report = self.refresh(st, p, par)?;
+        fill_seen(gas, &mut st.seen);
         let n = p.len();
         out.k.resize(n, 0.0);
         out.u_g.resize(n, [0.0; 3]);
@@ -284,7 +292,7 @@ impl Coupler {
         let (rho, mu) = (gas.settings().rho, gas.settings().mu);
         for j in 0..k.len() {
             let i = start + j;
-            let ug = self.gas_velocity_of(st, gas, i);
+            let ug = self.gas_velocity_of(st, i);
             let eps_g = self
                 .porosity_of(st, eps, i)
                 .clamp(self.settings.eps_min, 1.0);
@@ -474,12 +482,21 @@ impl Coupler {
                 }
             });
         }
+        // The gas's own cell velocity: the split `A u_c - b` must give back the
+        // particles' sum at the gas's state (see `total_exchange`).
         for c in 0..n {
-            let uc = self.cell_velocity(gas, c);
+            let uc = gas.cell_velocity(c);
             for d in 0..3 {
                 ex.explicit[c][d] = ex.implicit[c] * uc[d] - ex.explicit[c][d];
             }
         }
         Ok(report)
+    }
+}
+
+/// The face velocities the particles see, per component, into `seen`.
+fn fill_seen(gas: &GasSolver, seen: &mut [Vec<f64>; 3]) {
+    for (d, s) in seen.iter_mut().enumerate() {
+        gas.velocity_inside(d, s);
     }
 }

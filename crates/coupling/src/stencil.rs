@@ -278,6 +278,10 @@ pub struct Stencils {
     entries: Vec<Entry>,
     count: Vec<u8>,
     outside: usize,
+    /// Per velocity component, the face velocities the particles see
+    /// ([`fv_gas::GasSolver::velocity_inside`]), refilled by every call that
+    /// interpolates the gas velocity.
+    pub(crate) seen: [Vec<f64>; 3],
 }
 
 impl Stencils {

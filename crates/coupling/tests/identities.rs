@@ -168,3 +168,50 @@ fn linear_gas_field_is_interpolated_exactly() {
         );
     }
 }
+
+/// A particle in the cell above an inlet sees the cell's interstitial speed `u / eps_c`
+/// (continuity of `eps u` across the inlet face), not the inlet's boundary value `u`
+/// at porosity 1 mixed in: with a uniform column at `eps_c` = 0.5 carrying the jet's
+/// 48 m/s superficial, every point of the orifice cell sees 96 m/s, by both schemes.
+#[test]
+fn orifice_cell_gas_speed_is_the_interstitial_speed() {
+    let grid = Grid::planar(15, 45, 0.15, 0.9, 0.004).unwrap();
+    let mut g = gas(grid);
+    let eps_c = 0.5;
+    let eps = vec![eps_c; grid.cells()];
+    g.set_porosity(&eps).unwrap();
+    let interstitial = 48.0 / eps_c;
+    // The jet's column (cells i = 7): every y-face above the inlet at the interstitial
+    // speed, as the steady flow through a uniform column has it.
+    for j in 1..=45 {
+        let f = grid.face(1, 7, j, 0);
+        g.velocity_mut(1)[f] = interstitial;
+    }
+    assert_eq!(g.velocity(1)[grid.face(1, 7, 0, 0)], 48.0, "the inlet face");
+    let mut p = Particles::default();
+    for y in [0.001, 0.005, 0.01, 0.019] {
+        p.push([0.075, y, 0.002], 0.0005, 2700.0).unwrap();
+    }
+    for interpolation in [Interpolation::Cell, Interpolation::Linear] {
+        let c = Coupler::try_new(
+            grid,
+            CouplingSettings {
+                interpolation,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let mut pf = ParticleFluid::default();
+        c.particle_fluid(&g, &eps, &p, &mut pf).unwrap();
+        for (i, x) in p.pos.iter().enumerate() {
+            let seen = pf.u_g[i][1];
+            assert!(
+                (seen - interstitial).abs() < 1e-12 * interstitial,
+                "{interpolation:?} at y = {} m: {seen} m/s, not {interstitial}",
+                x[1]
+            );
+            let at = c.gas_velocity(&g, *x)[1];
+            assert_eq!(at.to_bits(), seen.to_bits(), "gas_velocity at y = {}", x[1]);
+        }
+    }
+}

@@ -14,8 +14,11 @@ pub struct Lattice {
     pub nx: usize,
     /// Rows (along y).
     pub ny: usize,
-    /// Centre spacing (m).
+    /// Centre spacing along x, and along y unless `spacing_y` says otherwise (m).
     pub spacing: f64,
+    /// Centre spacing along y (m), where it differs from `spacing`: the seed fills the
+    /// whole container with its lattice (§3.1), 0.9 m / 80 rows.
+    pub spacing_y: Option<f64>,
     /// Height of the centres through the thickness (m).
     pub z: f64,
     /// Sphere radius (m).
@@ -37,6 +40,7 @@ impl Lattice {
             nx: 30,
             ny: 80,
             spacing: 0.005,
+            spacing_y: None,
             z: 0.002,
             radius: 0.002,
             density: 2700.0,
@@ -55,11 +59,12 @@ impl Lattice {
             z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
             ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
         };
+        let dy = self.spacing_y.unwrap_or(self.spacing);
         let mut p = Particles::default();
         for j in 0..self.ny {
             for i in 0..self.nx {
                 let x = (i as f64 + 0.5) * self.spacing + self.jitter * (2.0 * next() - 1.0);
-                let y = (j as f64 + 0.5) * self.spacing + self.jitter * (2.0 * next() - 1.0);
+                let y = (j as f64 + 0.5) * dy + self.jitter * (2.0 * next() - 1.0);
                 p.push([x, y, self.z], self.radius, self.density)?;
             }
         }

@@ -252,6 +252,32 @@ impl GasSolver {
         &self.u[d]
     }
 
+    /// Face velocities of component `d` (m/s, interstitial) as the gas inside the
+    /// domain has them, into `out` (resized to the faces; no allocation once it has
+    /// the room): [`GasSolver::velocity`], except that a prescribed face (an inlet;
+    /// walls are at rest) carries the value on its cell's side, `u eps_b / eps_c`,
+    /// since the flux `eps u` is continuous across the face. An inlet's value is
+    /// interstitial at its boundary porosity `eps_b` = 1; a particle in the cell above
+    /// it sees the faster `u / eps_c` (continuity, eq. 3).
+    pub fn velocity_inside(&self, d: usize, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend_from_slice(&self.u[d]);
+        if d >= self.grid.dims {
+            return;
+        }
+        let eps = &self.por.eps;
+        for x in &self.fixed[d] {
+            let u = self.u[d][x.f];
+            if u == 0.0 {
+                continue;
+            }
+            // A boundary face has one cell inside the grid.
+            if let Some(c) = x.above.or(x.below) {
+                out[x.f] = u * x.eps / eps[c];
+            }
+        }
+    }
+
     /// Mutable face velocities of component `d`, to set an initial condition. Faces on
     /// walls and inlets are reset to their boundary values at the next step.
     pub fn velocity_mut(&mut self, d: usize) -> &mut [f64] {
