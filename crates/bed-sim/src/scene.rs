@@ -320,7 +320,15 @@ impl Default for Scene {
                 pressure_form: None,
             },
             inlets: vec![InletSpec::constant(0.07, 0.08, 48.0)],
-            particles: ParticleSpec::from_lattice(&dem_contact::bed::Lattice::seed_bed()),
+            particles: ParticleSpec {
+                // The seed's lattice fills the container (§3.1, "throughout the
+                // calculation domain"): 80 rows over its 0.9 m. Its spheres fall from
+                // up to 0.9 m and pack to the seed's 0.23 m at porosity 0.42
+                // (docs/validation.md); rows at the columns' 5 mm (unset) fill 0.4 m
+                // and pack looser, 0.245 m at 0.45.
+                spacing_y: Some(0.9 / 80.0),
+                ..ParticleSpec::from_lattice(&dem_contact::bed::Lattice::seed_bed())
+            },
             contact: ContactLaw::seed(),
             dem: DemSpec {
                 dimension: Dimension::Planar,

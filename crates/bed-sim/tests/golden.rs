@@ -42,7 +42,7 @@ fn coupled_hash(scene: &Scene, t_end: f64, par: Par) -> (u64, u64) {
 }
 
 /// 0.2 s of the seed's bed: (particles, gas).
-const SEED_BED_0_2_S: (u64, u64) = (0x111d_f496_259e_e069, 0x44b4_350a_1545_d81f);
+const SEED_BED_0_2_S: (u64, u64) = (0x245a_cdb0_2516_d34f, 0x48c2_7aa1_8383_ef98);
 
 #[test]
 fn the_seed_bed_after_0_2_s_is_pinned_on_one_and_two_threads() {

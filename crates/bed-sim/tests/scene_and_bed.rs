@@ -112,6 +112,8 @@ fn small_bed(rows: usize) -> Scene {
     s.grid.ny = 15;
     s.particles.nx = 12;
     s.particles.ny = rows;
+    // Rows at the columns' spacing: the bed of docs/validation.md's figures.
+    s.particles.spacing_y = None;
     s
 }
 
@@ -336,19 +338,21 @@ fn the_pressure_drop_is_a_pair_of_row_probes() {
     assert!(e.contains("output.dp_rows.1") && e.contains('5'), "{e}");
 }
 
-/// `particles.spacing_y` spreads the lattice's rows apart: with the seed's 0.9 m / 80
-/// rows it fills the container (§3.1) while the columns keep their spacing; unset, the
-/// rows are `spacing` apart, the scene's bed unchanged; too close or too high rows are
-/// refused with the key named.
+/// `particles.spacing_y` spreads the lattice's rows apart: the seed's scene has 80 rows
+/// over its 0.9 m (§3.1: the lattice fills the container) while the columns keep their
+/// 5 mm; unset, the rows are `spacing` apart and fill 0.4 m, and the key is not written
+/// (so older scenes keep their bed key); too close or too high rows are refused with
+/// the key named.
 #[test]
 fn the_lattice_rows_fill_the_container_with_spacing_y() {
     let seed = Scene::default();
-    let mut tall = Scene::default();
-    tall.particles.spacing_y = Some(0.9 / 80.0);
-    tall.validate().unwrap();
+    assert_eq!(seed.particles.spacing_y, Some(0.9 / 80.0));
+    let mut short = Scene::default();
+    short.particles.spacing_y = None;
+    short.validate().unwrap();
     let (a, b) = (
+        short.lattice().build().unwrap(),
         seed.lattice().build().unwrap(),
-        tall.lattice().build().unwrap(),
     );
     let top = |p: &dem_contact::Particles| p.pos.iter().map(|x| x[1]).fold(0.0, f64::max);
     let right = |p: &dem_contact::Particles| p.pos.iter().map(|x| x[0]).fold(0.0, f64::max);
@@ -361,12 +365,10 @@ fn the_lattice_rows_fill_the_container_with_spacing_y() {
     assert_eq!(right(&a), right(&b), "the columns are not moved");
     assert_ne!(
         seed.bed_key(),
-        tall.bed_key(),
+        short.bed_key(),
         "another lattice, another bed"
     );
-    let mut same = Scene::default();
-    same.particles.spacing_y = None;
-    assert_eq!(same.bed_key(), seed.bed_key());
+    assert!(!short.to_toml().contains("spacing_y") && seed.to_toml().contains("spacing_y"));
     let e = error_of(|s| s.particles.spacing_y = Some(0.003));
     assert!(
         e.contains("particles.spacing_y") && e.contains("0.003"),
