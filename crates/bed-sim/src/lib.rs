@@ -55,6 +55,7 @@ mod inlet;
 pub mod io;
 mod keys;
 pub mod layout;
+pub mod mixing;
 mod overrides;
 mod run;
 mod scene;
