@@ -3,9 +3,11 @@
 mod defluidize;
 mod drag;
 pub mod list;
+mod mixing;
 mod plot;
 mod report;
 mod run;
+mod snapshots;
 mod sweep;
 mod sweep_report;
 
@@ -29,8 +31,9 @@ enum Command {
     /// Print a built-in scene (the seed's Tsuji bed) as TOML, the start of a scene file.
     Scene(run::SceneCmdArgs),
     /// A finished run's statistics (mean, std, dominant frequency, largest one-step
-    /// jump of dp) as JSON, with PNG plots (dp, its spectrum, bed height, particle
-    /// snapshots) in DIR/report/ and a Markdown summary DIR/report.md.
+    /// jump of dp, Lacey's mixing index) as JSON, with PNG plots (dp, its spectrum, bed
+    /// height, the mixing index, particle snapshots) and mixing.csv in DIR/report/ and
+    /// a Markdown summary DIR/report.md.
     Report(report::ReportArgs),
     /// A sweep: the grid of values of scene keys (--set KEY=V1,V2,...) times replicas
     /// that differ only in the lattice jitter seed; each case a `fluidbed run` in its
@@ -80,6 +83,15 @@ pub enum CliError {
         cases: usize,
         /// Each failed case with its error.
         details: String,
+    },
+    /// A mixing index that cannot be computed from a particle snapshot.
+    #[error("{path}: {source}")]
+    Mixing {
+        /// The snapshot.
+        path: String,
+        /// Why.
+        #[source]
+        source: bed_sim::mixing::MixingError,
     },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]

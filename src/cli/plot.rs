@@ -66,9 +66,7 @@ pub struct DpMarks {
 /// far outside it, is drawn clipped at the frame and noted in the caption), with the
 /// window's start, its mean and the bed weight marked.
 pub fn pressure_drop(path: &Path, xy: &[(f64, f64)], m: &DpMarks) -> Result<(), CliError> {
-    font();
-    let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let root = xy_canvas(path)?;
     let (x0, x1) = bounds(xy.iter().map(|p| p.0));
     let in_window = xy.iter().filter(|p| p.0 >= m.t_startup).map(|p| p.1);
     let (mut y0, mut y1) = bounds(in_window.chain(m.weight));
@@ -84,20 +82,14 @@ pub fn pressure_drop(path: &Path, xy: &[(f64, f64)], m: &DpMarks) -> Result<(), 
     } else {
         "Bed pressure drop"
     };
-    let mut chart = ChartBuilder::on(&root)
-        .caption(caption, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(75)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| err(path, e))?;
-    chart
-        .configure_mesh()
-        .x_desc("t (s)")
-        .y_desc("dp (kPa)")
-        .label_style(("sans-serif", 15))
-        .draw()
-        .map_err(|e| err(path, e))?;
+    let mut chart = xy_chart(
+        &root,
+        path,
+        caption,
+        ("t (s)", "dp (kPa)"),
+        (x0, x1),
+        (y0, y1),
+    )?;
     let clamp = |y: f64| y.clamp(y0, y1);
     chart
         .draw_series(LineSeries::new(
@@ -137,13 +129,7 @@ pub fn pressure_drop(path: &Path, xy: &[(f64, f64)], m: &DpMarks) -> Result<(), 
             .label(format!("bed weight / area {w:.3}"))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], green.stroke_width(2)));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| err(path, e))?;
+    legend(&mut chart, path)?;
     root.present().map_err(|e| err(path, e))
 }
 
@@ -193,11 +179,56 @@ fn colour_bar(
 }
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
-type BedChart<'a, 'b> = ChartContext<
+type Chart<'a, 'b> = ChartContext<
     'a,
     BitMapBackend<'b>,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
+
+/// A white 900 × 500 canvas for a chart of series.
+fn xy_canvas(path: &Path) -> Result<Area<'_>, CliError> {
+    font();
+    let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    Ok(root)
+}
+
+/// Axes over `x0..x1` × `y0..y1` labelled `(x_label, y_label)` on `area`, titled.
+fn xy_chart<'a, 'b>(
+    area: &'a Area<'b>,
+    path: &Path,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<Chart<'a, 'b>, CliError> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(75)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| err(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    Ok(chart)
+}
+
+/// The legend of the labelled series of `chart`, in its upper right corner.
+fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, path: &Path) -> Result<(), CliError> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| err(path, e))
+}
 
 /// A white canvas for a picture of a `width` × `height` bed at its aspect, 900 pixels
 /// high, with 110 pixels on the right for a colour bar; and its bed height in pixels.
@@ -217,7 +248,7 @@ fn bed_chart<'a, 'b>(
     title: &str,
     width: f64,
     height: f64,
-) -> Result<BedChart<'a, 'b>, CliError> {
+) -> Result<Chart<'a, 'b>, CliError> {
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 14))
         .margin(8)
@@ -238,32 +269,56 @@ fn bed_chart<'a, 'b>(
     Ok(chart)
 }
 
-/// Particles as discs of their radius in a `width` × `height` bed, coloured by their
-/// height at t = 0 (blue low, red high: the mixing), with axis titles, a colour bar and
-/// the bed's aspect.
+/// A particle of a picture: its centre (m), its radius (m) and the value colouring it.
+#[derive(Debug, Clone, Copy)]
+pub struct Disc {
+    /// Centre across the width (m).
+    pub x: f64,
+    /// Centre height (m).
+    pub y: f64,
+    /// Radius (m).
+    pub radius: f64,
+    /// What colours it, on the picture's colour range.
+    pub value: f64,
+}
+
+/// The colour scale of a particle picture: blue at `lo`, red at `hi`, named `label`
+/// on the colour bar.
+pub struct ColourScale<'a> {
+    /// The colour bar's title, with units.
+    pub label: &'a str,
+    /// The value drawn blue.
+    pub lo: f64,
+    /// The value drawn red.
+    pub hi: f64,
+}
+
+/// Particles as discs of their radius in a `width` × `height` bed (m), coloured by
+/// their values on `scale` (blue low, red high), with axis titles, a colour bar and the
+/// bed's aspect.
 pub fn particles(
     path: &Path,
     title: &str,
-    width: f64,
-    height: f64,
-    xy_r_h0: &[(f64, f64, f64, f64)],
+    (width, height): (f64, f64),
+    discs: &[Disc],
+    scale: &ColourScale<'_>,
 ) -> Result<(), CliError> {
     let (root, px_h) = bed_canvas(path, width, height)?;
     let (main, side) = root.split_horizontally(root.dim_in_pixel().0 - 110);
     let mut chart = bed_chart(&main, path, title, width, height)?;
-    let (h_lo, h_hi) = bounds(xy_r_h0.iter().map(|p| p.3));
-    let scale = px_h as f64 / height;
+    let (lo, hi) = (scale.lo, scale.hi);
+    let px_per_m = px_h as f64 / height;
     chart
-        .draw_series(xy_r_h0.iter().map(|&(x, y, r, h0)| {
-            let f = (h0 - h_lo) / (h_hi - h_lo);
+        .draw_series(discs.iter().map(|d| {
+            let f = (d.value - lo) / (hi - lo);
             Circle::new(
-                (x, y),
-                ((r * scale).round() as i32).max(1),
+                (d.x, d.y),
+                ((d.radius * px_per_m).round() as i32).max(1),
                 colour(f).filled(),
             )
         }))
         .map_err(|e| err(path, e))?;
-    colour_bar(&side, path, "height at t = 0 (m)", h_lo, h_hi, colour)
+    colour_bar(&side, path, scale.label, lo, hi, colour)
 }
 
 /// A grey-scale colour for porosity-like `f` in [0, 1] (dark dense, light dilute).
@@ -329,25 +384,10 @@ pub fn lines(
     y_label: &str,
     series: &[(&str, &[(f64, f64)])],
 ) -> Result<(), CliError> {
-    font();
-    let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let (x0, x1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
-    let (y0, y1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(75)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| err(path, e))?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .label_style(("sans-serif", 15))
-        .draw()
-        .map_err(|e| err(path, e))?;
+    let root = xy_canvas(path)?;
+    let x = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
+    let y = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
+    let mut chart = xy_chart(&root, path, title, (x_label, y_label), x, y)?;
     for (k, (name, xy)) in series.iter().enumerate() {
         // One series is drawn in blue with no legend; several in the palette's colours.
         let c = if series.len() == 1 {
@@ -364,13 +404,7 @@ pub fn lines(
     if series.len() == 1 {
         return root.present().map_err(|e| err(path, e));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| err(path, e))?;
+    legend(&mut chart, path)?;
     root.present().map_err(|e| err(path, e))
 }
 
@@ -443,5 +477,46 @@ pub fn intervals(
             .draw_series([Circle::new((x(), m), 5, BLUE.filled())])
             .map_err(|e| err(path, e))?;
     }
+    root.present().map_err(|e| err(path, e))
+}
+
+/// Lacey's mixing index `(t, M)` against time on `0..` just above 1, with the random
+/// mixture's M = 1 marked.
+pub fn mixing(path: &Path, title: &str, tm: &[(f64, f64)]) -> Result<(), CliError> {
+    let root = xy_canvas(path)?;
+    let (t0, t1) = bounds(tm.iter().map(|p| p.0));
+    let top = tm
+        .iter()
+        .map(|p| p.1)
+        .filter(|m| m.is_finite())
+        .fold(1.0, f64::max);
+    let mut chart = xy_chart(
+        &root,
+        path,
+        title,
+        ("t (s)", "Lacey index M (-)"),
+        (t0, t1),
+        (0.0, 1.05 * top + 0.05),
+    )?;
+    chart
+        .draw_series(LineSeries::new(tm.iter().copied(), BLUE.stroke_width(2)))
+        .map_err(|e| err(path, e))?
+        .label("M")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], BLUE.stroke_width(2)));
+    chart
+        .draw_series(tm.iter().map(|&p| Circle::new(p, 3, BLUE.filled())))
+        .map_err(|e| err(path, e))?;
+    let grey = RGBColor(120, 120, 120);
+    chart
+        .draw_series(DashedLineSeries::new(
+            [(t0, 1.0), (t1, 1.0)],
+            8,
+            6,
+            grey.stroke_width(2),
+        ))
+        .map_err(|e| err(path, e))?
+        .label("random mixture (M = 1)")
+        .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], grey.stroke_width(2)));
+    legend(&mut chart, path)?;
     root.present().map_err(|e| err(path, e))
 }

@@ -1,6 +1,8 @@
 //! `fluidbed report DIR`: statistics of a run's pressure-drop series, its plots and a
 //! short Markdown summary.
 
+use super::mixing::{Cells, MixingOptions, MixingSeries, mixing_series, parse_cells};
+use super::snapshots::{Colouring, Pictures};
 use super::{CliError, plot};
 use bed_sim::analysis::spectrum;
 use std::fmt::Write as _;
@@ -26,6 +28,28 @@ pub struct ReportArgs {
     /// Particle snapshots to draw, evenly spread over the run's ParaView snapshots.
     #[arg(long, default_value_t = 4)]
     snapshots: usize,
+    /// Bed times (s) of the particle pictures instead, each drawn from the snapshot
+    /// nearest it, e.g. --times 0.1,0.2,10,20.
+    #[arg(long, value_delimiter = ',', num_args = 1..)]
+    times: Vec<f64>,
+    /// What colours the particles of the pictures: initial-height (the mixing of the
+    /// layers, the seed's Fig. 10) or speed (m/s, one scale for all times); both as
+    /// initial-height,speed (one picture each).
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "initial-height"
+    )]
+    colour_by: Vec<Colouring>,
+    /// Sampling cells of Lacey's mixing index, NXxNY over the bed's width and height;
+    /// by default the run's gas grid.
+    #[arg(long, value_parser = parse_cells)]
+    mixing_cells: Option<Cells>,
+    /// Sampling cells holding fewer particles than this are left out of the mixing
+    /// index (at least 2).
+    #[arg(long, default_value_t = bed_sim::mixing::DEFAULT_MIN_PARTICLES)]
+    mixing_min_particles: usize,
 }
 
 /// The run's own statistics window start, from its summary or its scene.
@@ -56,6 +80,9 @@ struct One<'a> {
     dir: &'a Path,
     t_startup: Option<f64>,
     snapshots: usize,
+    times: &'a [f64],
+    colour_by: &'a [Colouring],
+    mixing: MixingOptions,
 }
 
 pub fn report(a: ReportArgs) -> Result<(), CliError> {
@@ -79,6 +106,12 @@ pub fn report(a: ReportArgs) -> Result<(), CliError> {
             dir,
             t_startup: a.t_startup,
             snapshots: a.snapshots,
+            times: &a.times,
+            colour_by: &a.colour_by,
+            mixing: MixingOptions {
+                cells: a.mixing_cells,
+                min_particles: a.mixing_min_particles,
+            },
         };
         runs.push(report_one(&one)?);
     }
@@ -118,7 +151,8 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
     if let Some(plan) = bed_sim::defluidization::read_plan(a.dir).map_err(CliError::Sim)? {
         super::defluidize::analyse(a.dir, &plan)?;
     }
-    let (md, trace, spec) = draw(a, t, dp, w, dt, &stats)?;
+    let (md, trace, spec, mixing) = draw(a, t, dp, w, dt, &stats)?;
+    let last_mixing = mixing.as_ref().and_then(|m| m.rows.last());
     println!(
         "{}",
         serde_json::json!({
@@ -138,6 +172,9 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
             "bubbles_per_second": bubbles,
             "largest_one_step_jump_pa": ws.largest_jump,
             "mean_one_step_jump_pa": ws.mean_jump,
+            "lacey_index_last": last_mixing.map(|r| r.1.index),
+            "lacey_index_last_t_s": last_mixing.map(|r| r.0),
+            "mixing_csv": mixing.as_ref().map(|m| m.csv.display().to_string()),
         })
     );
     Ok(RunReport {
@@ -264,7 +301,7 @@ fn read_io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
 }
 
 /// The gas snapshot of the run at `time`, if its collection lists one.
-fn gas_file(dir: &Path, time: f64) -> Result<Option<PathBuf>, CliError> {
+pub(super) fn gas_file(dir: &Path, time: f64) -> Result<Option<PathBuf>, CliError> {
     let pvd = dir.join(bed_sim::layout::GAS_PVD);
     if !pvd.exists() {
         return Ok(None);
@@ -278,7 +315,12 @@ fn gas_file(dir: &Path, time: f64) -> Result<Option<PathBuf>, CliError> {
 
 /// The porosity field with gas velocity arrows of a gas snapshot or of the time-averaged
 /// fields (as the seed's Fig. 6), titled by `when`.
-fn gas_picture(png: &Path, vti: &Path, when: &str, sc: &bed_sim::Scene) -> Result<(), CliError> {
+pub(super) fn gas_picture(
+    png: &Path,
+    vti: &Path,
+    when: &str,
+    sc: &bed_sim::Scene,
+) -> Result<(), CliError> {
     let get = |name| bed_sim::vtk::read_array(vti, name).map_err(CliError::Sim);
     let (eps, u) = (get("eps_g")?, get("u_g")?);
     let (nx, ny) = (sc.grid.nx, sc.grid.ny);
@@ -314,7 +356,15 @@ fn draw(
     window: &[f64],
     dt: f64,
     st: &Stats,
-) -> Result<(PathBuf, Vec<(f64, f64)>, Vec<(f64, f64)>), CliError> {
+) -> Result<
+    (
+        PathBuf,
+        Vec<(f64, f64)>,
+        Vec<(f64, f64)>,
+        Option<MixingSeries>,
+    ),
+    CliError,
+> {
     let dir = a.dir.join("report");
     std::fs::create_dir_all(&dir).map_err(read_io(&dir))?;
     // One point per millisecond is plenty for the eye and keeps the PNG quick.
@@ -377,53 +427,33 @@ fn draw(
         gas_picture(&dir.join("averages.png"), &averages, &when, &sm.scene)?;
         figures.push(("Time-averaged gas", "report/averages.png".into()));
     }
-    let pvd = a.dir.join("particles.pvd");
+    let pvd = a.dir.join(bed_sim::layout::PARTICLES_PVD);
+    let mut mixing = None;
     if let (Some(sm), true) = (&summary, pvd.exists()) {
         let entries = bed_sim::vtk::read_pvd(&pvd).map_err(CliError::Sim)?;
-        let n = a.snapshots.min(entries.len());
-        for k in 0..n {
-            let idx = if n == 1 {
-                entries.len() - 1
-            } else {
-                k * (entries.len() - 1) / (n - 1)
-            };
-            let (time, file) = &entries[idx];
-            let path = a.dir.join(file);
-            let get = |name| bed_sim::vtk::read_array(&path, name).map_err(CliError::Sim);
-            let (pts, r, h0) = (get("Points")?, get("radius")?, get("initial_height")?);
-            let discs: Vec<_> = (0..r.len())
-                .map(|i| (pts[3 * i], pts[3 * i + 1], r[i], h0[i]))
-                .collect();
-            let png = format!("snapshot_{k}.png");
-            plot::particles(
-                &dir.join(&png),
-                &format!("Particles at t = {time:.3} s"),
-                sm.scene.bed.width,
-                sm.scene.bed.height,
-                &discs,
-            )?;
-            figures.push(("Snapshot", format!("report/{png}")));
-            if let Some(gas) = gas_file(a.dir, *time)? {
-                let png = format!("gas_{k}.png");
-                gas_picture(
-                    &dir.join(&png),
-                    &gas,
-                    &format!("t = {time:.3} s"),
-                    &sm.scene,
-                )?;
-                figures.push(("Gas", format!("report/{png}")));
-            }
-        }
+        let series = mixing_series(a.dir, &dir, &sm.scene, &entries, &a.mixing)?;
+        figures.push(("Mixing index", "report/mixing.png".into()));
+        mixing = Some(series);
+        let picks = super::snapshots::chosen(&entries, a.times, a.snapshots)?;
+        let pictures = Pictures {
+            run: a.dir,
+            out: &dir,
+            scene: &sm.scene,
+            colourings: a.colour_by,
+        };
+        figures.extend(super::snapshots::draw(&pictures, &entries, &picks)?);
     }
     let md = a.dir.join("report.md");
-    std::fs::write(&md, markdown(a, st, summary.as_ref(), &figures)).map_err(read_io(&md))?;
-    Ok((md, series, spec))
+    let text = markdown(a, st, summary.as_ref(), mixing.as_ref(), &figures);
+    std::fs::write(&md, text).map_err(read_io(&md))?;
+    Ok((md, series, spec, mixing))
 }
 
 fn markdown(
     a: &One<'_>,
     st: &Stats,
     sm: Option<&bed_sim::io::Summary>,
+    mixing: Option<&MixingSeries>,
     figures: &[(&str, String)],
 ) -> String {
     let mut s = format!("# Run report: {}\n\n", a.dir.display());
@@ -477,6 +507,13 @@ fn markdown(
     let _ = writeln!(s, "| largest one-step jump | {:.1} Pa |", st.jump);
     if let Some(e) = sm.and_then(|m| m.expansion_at_0_2_s) {
         let _ = writeln!(s, "| expansion at 0.2 s | {:+.1} % |", 100.0 * e);
+    }
+    if let Some((m, (t, last))) = mixing.and_then(|m| Some((m, m.rows.last()?))) {
+        let _ = writeln!(
+            s,
+            "| Lacey mixing index at {t} s | {:.3} ({} x {} cells, {} kept of at least {} particles; report/mixing.csv) |",
+            last.index, m.cells.nx, m.cells.ny, last.cells_used, a.mixing.min_particles
+        );
     }
     s.push('\n');
     for (name, file) in figures {
