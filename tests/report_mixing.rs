@@ -96,6 +96,23 @@ fn report_writes_the_mixing_index_of_every_snapshot_and_pictures_at_chosen_times
     assert!(coarse.iter().all(|r| r[4] <= 15.0), "{coarse:?}");
     assert!(coarse.iter().zip(&rows).any(|(c, r)| c[1] != r[1]));
 
+    // Cells no snapshot fills: the report is written, the index is not, and says why.
+    let o = fluidbed(&[
+        "report",
+        out.to_str().unwrap(),
+        "--mixing-min-particles",
+        "100",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rep: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let note = rep["mixing_note"].as_str().unwrap();
+    assert!(note.contains("min_particles = 100"), "{note}");
+    assert!(rep["lacey_index_last"].is_null());
+    assert!(!out.join("report/mixing.csv").exists());
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("Lacey mixing index | not computed"), "{md}");
+    assert!(!md.contains("report/mixing.png"), "{md}");
+
     // Bad options are refused by name.
     for (args, option) in [
         (["--mixing-min-particles", "1"], "--mixing-min-particles"),

@@ -56,7 +56,7 @@ pub struct MixingSeries {
 /// Lacey's index of every snapshot of `entries` (time, file of `run`) over the
 /// sampling cells spanning the bed of `scene`, layers split at the median height of the
 /// first snapshot's initial heights; writes `mixing.csv` and `mixing.png` into `out`.
-pub fn mixing_series(
+fn mixing_series(
     run: &Path,
     out: &Path,
     scene: &bed_sim::Scene,
@@ -126,6 +126,49 @@ pub fn mixing_series(
         &tm,
     )?;
     Ok(MixingSeries { rows, cells, csv })
+}
+
+/// The mixing of a run as the report gives it.
+pub enum MixingOutcome {
+    /// The index at every snapshot.
+    Series(MixingSeries),
+    /// Why the index could not be computed on these cells (no cell full enough, one
+    /// layer only), with the options to change.
+    NotComputed(String),
+}
+
+impl MixingOutcome {
+    /// The series, if computed.
+    pub fn series(&self) -> Option<&MixingSeries> {
+        match self {
+            MixingOutcome::Series(s) => Some(s),
+            MixingOutcome::NotComputed(_) => None,
+        }
+    }
+}
+
+/// [`mixing_series`], with an index that the snapshots do not allow on these cells
+/// reported as a note rather than failing the whole report (its files from an earlier
+/// report removed, so none is left that does not match).
+pub fn mixing_outcome(
+    run: &Path,
+    out: &Path,
+    scene: &bed_sim::Scene,
+    entries: &[(f64, String)],
+    opts: &MixingOptions,
+) -> Result<MixingOutcome, CliError> {
+    match mixing_series(run, out, scene, entries, opts) {
+        Ok(series) => Ok(MixingOutcome::Series(series)),
+        Err(e @ CliError::Mixing { .. }) => {
+            for file in ["mixing.csv", "mixing.png"] {
+                std::fs::remove_file(out.join(file)).ok();
+            }
+            Ok(MixingOutcome::NotComputed(format!(
+                "{e} (see --mixing-cells, --mixing-min-particles)"
+            )))
+        }
+        Err(e) => Err(e),
+    }
 }
 
 /// The rows of `mixing.csv` under [`MIXING_HEADER`], times with `decimals` as in the

@@ -1,7 +1,7 @@
 //! `fluidbed report DIR`: statistics of a run's pressure-drop series, its plots and a
 //! short Markdown summary.
 
-use super::mixing::{Cells, MixingOptions, MixingSeries, mixing_series, parse_cells};
+use super::mixing::{Cells, MixingOptions, MixingOutcome, mixing_outcome, parse_cells};
 use super::snapshots::{Colouring, Pictures};
 use super::{CliError, plot};
 use bed_sim::analysis::spectrum;
@@ -152,7 +152,12 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
         super::defluidize::analyse(a.dir, &plan)?;
     }
     let (md, trace, spec, mixing) = draw(a, t, dp, w, dt, &stats)?;
-    let last_mixing = mixing.as_ref().and_then(|m| m.rows.last());
+    let series = mixing.as_ref().and_then(MixingOutcome::series);
+    let last_mixing = series.and_then(|m| m.rows.last());
+    let mixing_note = match &mixing {
+        Some(MixingOutcome::NotComputed(why)) => Some(why.as_str()),
+        _ => None,
+    };
     println!(
         "{}",
         serde_json::json!({
@@ -174,7 +179,8 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
             "mean_one_step_jump_pa": ws.mean_jump,
             "lacey_index_last": last_mixing.map(|r| r.1.index),
             "lacey_index_last_t_s": last_mixing.map(|r| r.0),
-            "mixing_csv": mixing.as_ref().map(|m| m.csv.display().to_string()),
+            "mixing_csv": series.map(|m| m.csv.display().to_string()),
+            "mixing_note": mixing_note,
         })
     );
     Ok(RunReport {
@@ -361,7 +367,7 @@ fn draw(
         PathBuf,
         Vec<(f64, f64)>,
         Vec<(f64, f64)>,
-        Option<MixingSeries>,
+        Option<MixingOutcome>,
     ),
     CliError,
 > {
@@ -431,9 +437,11 @@ fn draw(
     let mut mixing = None;
     if let (Some(sm), true) = (&summary, pvd.exists()) {
         let entries = bed_sim::vtk::read_pvd(&pvd).map_err(CliError::Sim)?;
-        let series = mixing_series(a.dir, &dir, &sm.scene, &entries, &a.mixing)?;
-        figures.push(("Mixing index", "report/mixing.png".into()));
-        mixing = Some(series);
+        let outcome = mixing_outcome(a.dir, &dir, &sm.scene, &entries, &a.mixing)?;
+        if let MixingOutcome::Series(_) = outcome {
+            figures.push(("Mixing index", "report/mixing.png".into()));
+        }
+        mixing = Some(outcome);
         let picks = super::snapshots::chosen(&entries, a.times, a.snapshots)?;
         let pictures = Pictures {
             run: a.dir,
@@ -453,7 +461,7 @@ fn markdown(
     a: &One<'_>,
     st: &Stats,
     sm: Option<&bed_sim::io::Summary>,
-    mixing: Option<&MixingSeries>,
+    mixing: Option<&MixingOutcome>,
     figures: &[(&str, String)],
 ) -> String {
     let mut s = format!("# Run report: {}\n\n", a.dir.display());
@@ -508,12 +516,20 @@ fn markdown(
     if let Some(e) = sm.and_then(|m| m.expansion_at_0_2_s) {
         let _ = writeln!(s, "| expansion at 0.2 s | {:+.1} % |", 100.0 * e);
     }
-    if let Some((m, (t, last))) = mixing.and_then(|m| Some((m, m.rows.last()?))) {
-        let _ = writeln!(
-            s,
-            "| Lacey mixing index at {t} s | {:.3} ({} x {} cells, {} kept of at least {} particles; report/mixing.csv) |",
-            last.index, m.cells.nx, m.cells.ny, last.cells_used, a.mixing.min_particles
-        );
+    match mixing {
+        Some(MixingOutcome::Series(m)) => {
+            if let Some((t, last)) = m.rows.last() {
+                let _ = writeln!(
+                    s,
+                    "| Lacey mixing index at {t} s | {:.3} ({} x {} cells, {} kept of at least {} particles; report/mixing.csv) |",
+                    last.index, m.cells.nx, m.cells.ny, last.cells_used, a.mixing.min_particles
+                );
+            }
+        }
+        Some(MixingOutcome::NotComputed(why)) => {
+            let _ = writeln!(s, "| Lacey mixing index | not computed: {why} |");
+        }
+        None => {}
     }
     s.push('\n');
     for (name, file) in figures {
