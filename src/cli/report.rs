@@ -151,7 +151,12 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
     if let Some(plan) = bed_sim::defluidization::read_plan(a.dir).map_err(CliError::Sim)? {
         super::defluidize::analyse(a.dir, &plan)?;
     }
-    let (md, trace, spec, mixing) = draw(a, t, dp, w, dt, &stats)?;
+    let Drawn {
+        md,
+        trace,
+        spectrum: spec,
+        mixing,
+    } = draw(a, t, dp, w, dt, &stats)?;
     let series = mixing.as_ref().and_then(MixingOutcome::series);
     let last_mixing = series.and_then(|m| m.rows.last());
     let mixing_note = match &mixing {
@@ -353,8 +358,19 @@ pub(super) fn gas_picture(
     )
 }
 
-/// Draws the plots into `DIR/report/` and writes `DIR/report.md`; returns its path.
-#[allow(clippy::type_complexity)]
+/// What [`draw`] made for the rest of the report.
+struct Drawn {
+    /// `DIR/report.md`.
+    md: PathBuf,
+    /// Δp every millisecond (s, kPa).
+    trace: Vec<(f64, f64)>,
+    /// The normalised Welch spectrum up to 20 Hz.
+    spectrum: Vec<(f64, f64)>,
+    /// The mixing index, when the run has particle snapshots.
+    mixing: Option<MixingOutcome>,
+}
+
+/// Draws the plots into `DIR/report/` and writes `DIR/report.md`.
 fn draw(
     a: &One<'_>,
     t: &[f64],
@@ -362,15 +378,7 @@ fn draw(
     window: &[f64],
     dt: f64,
     st: &Stats,
-) -> Result<
-    (
-        PathBuf,
-        Vec<(f64, f64)>,
-        Vec<(f64, f64)>,
-        Option<MixingOutcome>,
-    ),
-    CliError,
-> {
+) -> Result<Drawn, CliError> {
     let dir = a.dir.join("report");
     std::fs::create_dir_all(&dir).map_err(read_io(&dir))?;
     // One point per millisecond is plenty for the eye and keeps the PNG quick.
@@ -454,7 +462,12 @@ fn draw(
     let md = a.dir.join("report.md");
     let text = markdown(a, st, summary.as_ref(), mixing.as_ref(), &figures);
     std::fs::write(&md, text).map_err(read_io(&md))?;
-    Ok((md, series, spec, mixing))
+    Ok(Drawn {
+        md,
+        trace: series,
+        spectrum: spec,
+        mixing,
+    })
 }
 
 fn markdown(
