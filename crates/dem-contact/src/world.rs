@@ -4,6 +4,7 @@
 // Per-particle loops index several parallel arrays with one index.
 #![allow(clippy::needless_range_loop)]
 
+mod contacts;
 mod energy;
 mod partition;
 mod schedule;

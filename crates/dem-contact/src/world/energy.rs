@@ -32,7 +32,7 @@ impl World {
 
     /// Overlap `R_i + R_j − |x_j − x_i|` of particles `i` and `j` (m; negative apart),
     /// in the plane for planar mode.
-    fn pair_overlap(&self, i: usize, j: usize) -> f64 {
+    pub(super) fn pair_overlap(&self, i: usize, j: usize) -> f64 {
         let p = &self.p;
         let dk = if self.settings.dimension == Dimension::Spatial {
             3
