@@ -112,6 +112,41 @@ fn run_writes_every_output_and_report_reads_it() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert!(summary["dp_mean_pa"].as_f64().unwrap().is_finite());
     assert!((summary["t_end"].as_f64().unwrap() - 0.05).abs() < 1e-9);
+    // The ledger: 300 particles x 5000 fluid steps x the DEM sub-steps; the phases'
+    // shares of the wall time add up to at most 1; the limits' measures are finite.
+    let ledger = &summary["ledger"];
+    let substeps = summary["dem_substeps"].as_u64().unwrap();
+    assert_eq!(
+        ledger["particle_steps"].as_u64(),
+        Some(300 * 5000 * substeps)
+    );
+    let share = |k: &str| ledger["wall"][k].as_f64().unwrap();
+    let shares = share("share_dem") + share("share_coupling") + share("share_gas");
+    assert!(share("share_dem") > 0.0 && shares <= 1.0 + 1e-9, "{ledger}");
+    assert!(share("particle_steps_per_second") > 0.0, "{ledger}");
+    let t_c_over_dt = ledger["t_c_over_dt_dem"].as_f64().unwrap();
+    assert!(t_c_over_dt >= 20.0 * (1.0 - 1e-12), "{ledger}");
+    let overlap = ledger["overlap_max_over_d"].as_f64().unwrap();
+    let p99 = ledger["overlap_p99_over_d"].as_f64().unwrap();
+    assert!(overlap > 0.0 && p99 > 0.0 && p99 <= overlap, "{ledger}");
+    assert_eq!(ledger["overlap_rows_sampled"].as_u64(), Some(50));
+    for k in [
+        "gas_courant_max",
+        "particle_courant_max",
+        "fluid_dt_over_tau_p_max",
+        "porosity_floor_fraction_max",
+    ] {
+        let v = ledger[k].as_f64().unwrap();
+        assert!(v.is_finite() && v >= 0.0, "{k}: {ledger}");
+    }
+    assert!(ledger["gas_courant_max"].as_f64().unwrap() > 0.0);
+    assert_eq!(ledger["active"]["drag_model"]["model"], "gidaspow");
+    assert_eq!(ledger["active"]["dimension"], "planar");
+    let outputs = ledger["active"]["outputs"].as_array().unwrap();
+    for f in ["pressure_drop.csv", "averages.vti", "summary.json"] {
+        assert!(outputs.iter().any(|o| o == f), "{f}: {ledger}");
+    }
+    assert!(!outputs.iter().any(|o| o == "probes.csv"), "{ledger}");
     let dp = std::fs::read_to_string(out.join("pressure_drop.csv")).unwrap();
     let rows: Vec<&str> = dp.lines().collect();
     assert_eq!(rows[0], "t_s,dp_pa");
@@ -191,6 +226,10 @@ fn run_writes_every_output_and_report_reads_it() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let rep: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
     assert_eq!(rep["rows"].as_u64(), Some(5000));
+    assert_eq!(
+        rep["ledger"], summary["ledger"],
+        "report prints the run's ledger"
+    );
     assert_eq!(rep["t_startup"].as_f64(), Some(0.01));
     assert!(rep["frequency_resolution_hz"].as_f64().unwrap() > 40.0);
     assert!(
@@ -252,7 +291,7 @@ fn run_writes_every_output_and_report_reads_it() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("v1, this build reads fluidbed-checkpoint v5"),
+        err.contains("v1, this build reads fluidbed-checkpoint v6"),
         "{err}"
     );
     std::fs::remove_dir_all(&dir).ok();

@@ -253,6 +253,7 @@ fn a_killed_sweep_resumes_its_stopped_case_and_equals_its_cases_run_one_by_one()
                 serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
                     .unwrap();
             v.as_object_mut().unwrap().remove("wall_seconds");
+            v["ledger"].as_object_mut().unwrap().remove("wall");
             v
         };
         assert_eq!(summary(&a), summary(&b));

@@ -40,6 +40,15 @@ fn run_t_startup(dir: &Path) -> Option<f64> {
     })
 }
 
+/// The run's ledger from its summary (null without one, or for a summary written
+/// before the ledger existed).
+fn run_ledger(dir: &Path) -> Option<bed_sim::ledger::Ledger> {
+    let text = std::fs::read_to_string(dir.join(bed_sim::layout::SUMMARY)).ok()?;
+    serde_json::from_str::<bed_sim::io::Summary>(&text)
+        .ok()?
+        .ledger
+}
+
 /// One run's report as the comparison needs it.
 struct RunReport {
     dir: PathBuf,
@@ -119,6 +128,7 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
         super::defluidize::analyse(a.dir, &plan)?;
     }
     let (md, trace, spec) = draw(a, t, dp, w, dt, &stats)?;
+    let ledger = run_ledger(a.dir);
     println!(
         "{}",
         serde_json::json!({
@@ -138,6 +148,7 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
             "bubbles_per_second": bubbles,
             "largest_one_step_jump_pa": ws.largest_jump,
             "mean_one_step_jump_pa": ws.mean_jump,
+            "ledger": ledger,
         })
     );
     Ok(RunReport {

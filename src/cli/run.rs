@@ -248,7 +248,13 @@ fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, CliError> {
         })
 }
 
-fn print_summary(summary: &bed_sim::io::Summary, out: &Path) {
+/// The ledger's warnings on standard error, one line each, then the summary line.
+fn print_summary(summary: &bed_sim::io::Summary, out: &Path, quiet: bool) {
+    if !quiet {
+        for w in bed_sim::ledger::warnings(summary) {
+            eprintln!("warning: {w}");
+        }
+    }
     println!(
         "{}",
         serde_json::json!({
@@ -296,7 +302,7 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
             rep.update(d, sim.steps());
         });
         rep.finish();
-        print_summary(&summary.map_err(CliError::Sim)?, &out);
+        print_summary(&summary.map_err(CliError::Sim)?, &out, a.quiet);
         Ok(())
     })
 }
@@ -317,7 +323,7 @@ fn resume(a: &RunArgs, dir: &Path) -> Result<(), CliError> {
         if let Some(r) = &rep {
             r.finish();
         }
-        print_summary(&summary.map_err(CliError::Sim)?, dir);
+        print_summary(&summary.map_err(CliError::Sim)?, dir, a.quiet);
         Ok(())
     })
 }

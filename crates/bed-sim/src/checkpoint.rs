@@ -12,9 +12,9 @@ use crate::{SimError, SimState};
 use std::path::Path;
 
 const MAGIC: &str = "fluidbed-checkpoint";
-/// 5: checksummed payload, the run's bed source, the probes' log length and the
-/// time-averaged fields' sums recorded.
-const VERSION: u32 = 5;
+/// 6: checksummed payload, the run's bed source, the probes' log length, the
+/// time-averaged fields' sums and the ledger's tally recorded.
+const VERSION: u32 = 6;
 
 /// Where a run stands besides the simulation state: what its outputs hold.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -34,6 +34,8 @@ pub(crate) struct Progress {
     pub bed_source: String,
     /// The time-averaged fields' sums so far.
     pub averages: crate::averages::FieldAverages,
+    /// What the ledger has observed so far.
+    pub ledger: crate::ledger::Tally,
 }
 
 /// The leading fields of every version, read first.

@@ -361,6 +361,11 @@ pub struct Summary {
     /// Where the packed bed came from (a prepared bed file, or `--bed FILE` with its
     /// hash).
     pub bed_source: String,
+    /// The run's ledger: speed, where the wall time went, how close the run came to each
+    /// stability limit, the parts of the model that were active, and warnings
+    /// ([`crate::ledger`]). Absent in a summary written before the ledger existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ledger: Option<crate::ledger::Ledger>,
     /// The scene that ran.
     pub scene: Scene,
 }

@@ -55,6 +55,7 @@ mod inlet;
 pub mod io;
 mod keys;
 pub mod layout;
+pub mod ledger;
 mod overrides;
 mod run;
 mod scene;
@@ -79,7 +80,7 @@ pub use scene::{
     BedSpec, DEFAULT_GRAVITY, DemSpec, GasSpec, GridSpec, OutputSpec, PRESETS, ParticleSpec,
     PreparationSpec, Probe, SCENE_FORMAT, Scene, SceneError, TimeSpec,
 };
-pub use sim::{Diagnostics, PreparedBed, SimState, Simulation, in_id_order, prepare};
+pub use sim::{Diagnostics, PhaseSeconds, PreparedBed, SimState, Simulation, in_id_order, prepare};
 pub use validate::{MAX_CELLS, MAX_INLET_VELOCITY, MAX_INLETS, MAX_PARTICLES, MAX_SCHEDULE_POINTS};
 
 /// Errors of a simulation, with the context a user needs.

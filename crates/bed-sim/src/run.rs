@@ -8,6 +8,7 @@ use crate::io::{
     write_summary,
 };
 use crate::layout::{self, CHECKPOINT, DIAGNOSTICS, PRESSURE_DROP, SCENE};
+use crate::ledger::{Ledger, RunRecord, Tally};
 use crate::vtk::{write_gas_vti, write_particles_vtp, write_pvd};
 use crate::{Diagnostics, Scene, SimError, Simulation, in_id_order};
 use dem_contact::{Par, Particles};
@@ -113,6 +114,7 @@ pub fn run_scene(
         initial_height,
         bed_source: source,
         averages: FieldAverages::new(sim.gas().grid().cells()),
+        ledger: Tally::default(),
     };
     let logs = match out {
         Some(dir) => {
@@ -380,6 +382,7 @@ fn drive(
         .collect();
     let wall_start = prog.wall_before;
     let wall = || wall_start + started.elapsed().as_secs_f64();
+    let phases_before = prog.ledger.phases;
     if let Some(dir) = out
         && sim.steps() == 0
         && vtk_every != u64::MAX
@@ -396,6 +399,10 @@ fn drive(
             }
         };
         dp.push(d.dp);
+        prog.ledger.observe_step(&sim, &d);
+        if k.is_multiple_of(scene.output.diagnostics_every) {
+            prog.ledger.observe_overlaps(sim.world(), d.t);
+        }
         let average = scene.output.average_every;
         if average > 0 && k.is_multiple_of(average) && d.t >= scene.time.t_startup - 0.5 * dt {
             prog.averages.add(&sim);
@@ -431,6 +438,7 @@ fn drive(
                 snapshot(dir, &sim, &mut prog)?;
             }
             if k.is_multiple_of(ck_every) {
+                prog.ledger.phases = phases_before + sim.phase_seconds();
                 checkpoint(dir, scene, &sim, l, &mut prog, wall())?;
             }
         }
@@ -441,14 +449,27 @@ fn drive(
     }
     result?;
     let wall_seconds = wall();
+    prog.ledger.phases = phases_before + sim.phase_seconds();
     if let (Some(dir), Some(l)) = (out, logs.as_mut()) {
         checkpoint(dir, scene, &sim, l, &mut prog, wall_seconds)?;
     }
-    let summary = summarise(scene, &sim, &prog, &dp, wall_seconds);
+    let means = prog.averages.means();
+    let mut summary = summarise(scene, &sim, &prog, &dp, wall_seconds);
+    summary.ledger = Some(Ledger::new(
+        scene,
+        &sim,
+        &RunRecord {
+            tally: &prog.ledger,
+            phases: prog.ledger.phases,
+            wall_seconds,
+            folder: out.is_some(),
+            averaged: means.is_some(),
+        },
+    ));
     if let Some(dir) = out {
         let p = sim.world().particles();
         write_particles(&dir.join(layout::FINAL_PARTICLES), &in_id_order(p))?;
-        if let Some(means) = prog.averages.means() {
+        if let Some(means) = means {
             let format = scene.output.vtk_format;
             means.write_vti(&dir.join(layout::AVERAGES), sim.gas().grid(), format)?;
         }
@@ -514,6 +535,7 @@ fn summarise(scene: &Scene, sim: &Simulation, prog: &Progress, dp: &[f64], wall:
         bed_weight_pa: weight,
         dem_substeps: sim.substeps(),
         bed_source: prog.bed_source.clone(),
+        ledger: None,
         scene: scene.clone(),
     }
 }

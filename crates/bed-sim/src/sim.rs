@@ -5,6 +5,7 @@ use crate::{Scene, SimError};
 use coupling::{Coupler, Formulation, ParticleFluid, Stencils};
 use dem_contact::{Par, Particles, Wall, World, WorldSettings};
 use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, PressureForm, Top};
+use std::time::{Duration, Instant};
 
 /// What one fluid step produced.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,10 +19,47 @@ pub struct Diagnostics {
     pub mass_residual: f64,
     /// Gas sub-steps of the fluid step (1 unless `time.adaptive_gas_dt` cut it).
     pub gas_substeps: usize,
+    /// Convective Courant number of the gas step (of its largest sub-step when cut):
+    /// the gas solver's `dt Σ_d max|u_d| / h_d` over the faces of the worst cell, an upper
+    /// bound of every face's `|u| dt / h`.
+    pub gas_courant: f64,
     /// Particles whose centre lay outside the gas grid's box when the step coupled them
     /// (each coupled to the nearest edge cell instead; a centre may stick out of the bed
     /// by less than its radius while it presses on a wall).
     pub particles_outside_grid: usize,
+}
+
+/// Wall time spent in the three phases of [`Simulation::step`] since the simulation was
+/// built or restored (s): an observation of where a run's time goes (measured with
+/// `std::time::Instant`, so it varies from run to run), not part of its results.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PhaseSeconds {
+    /// The DEM sub-steps, with the check that every particle stayed in the bed (s).
+    pub dem: f64,
+    /// The coupling: porosity, drag coefficients and exchange before the gas step, and
+    /// the drag from the new gas field after it, with their finiteness checks (s).
+    pub coupling: f64,
+    /// The gas step (its sub-steps included) (s).
+    pub gas: f64,
+}
+
+impl std::ops::Add for PhaseSeconds {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            dem: self.dem + o.dem,
+            coupling: self.coupling + o.coupling,
+            gas: self.gas + o.gas,
+        }
+    }
+}
+
+/// The phases' times as they accumulate, in `Duration`s.
+#[derive(Debug, Clone, Copy, Default)]
+struct PhaseClock {
+    dem: Duration,
+    coupling: Duration,
+    gas: Duration,
 }
 
 /// The packed bed of a scene's preparation.
@@ -128,6 +166,8 @@ pub struct Simulation {
     t: f64,
     steps: u64,
     par: Par,
+    /// Wall time of the phases of `step` so far (not part of the state: not restored).
+    clock: PhaseClock,
 }
 
 /// The changing state of a [`Simulation`] (particles with contact history, gas, time):
@@ -280,6 +320,7 @@ impl Simulation {
             t: 0.0,
             steps: 0,
             par,
+            clock: PhaseClock::default(),
         };
         sim.update_drag()?;
         Ok(sim)
@@ -307,6 +348,7 @@ impl Simulation {
         let dt = self.scene.time.fluid_dt;
         self.set_inlets((self.steps + 1) as f64 * dt)
             .map_err(|e| SimError::at(self.steps, self.t, e))?;
+        let started = Instant::now();
         {
             let p = self.world.particles();
             let st = &mut self.stencils;
@@ -336,12 +378,14 @@ impl Simulation {
                 cause: "particles packed far denser than a bed (overlapping, from a bed file?) or a gas speed out of range: check the bed file, inlets.velocity, coupling.eps_min and time.fluid_dt",
             });
         }
+        let gas_started = Instant::now();
         let report = if self.scene.time.adaptive_gas_dt {
             self.gas.step_adaptive(dt, &self.eps, &self.ex)
         } else {
             self.gas.step(dt, &self.eps, &self.ex)
         };
         let report = report.map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
+        let gas_done = Instant::now();
         self.update_drag()
             .map_err(|e| SimError::at(self.steps, self.t, e))?;
         if let Some(i) = self
@@ -362,10 +406,15 @@ impl Simulation {
                 cause: "a gas velocity or porosity out of range: check the time steps and eps_min",
             });
         }
+        let dem_started = Instant::now();
         self.world
             .advance(self.substeps as u64, self.par)
             .map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
         self.check_inside()?;
+        let dem_done = Instant::now();
+        self.clock.coupling += (gas_started - started) + (dem_started - gas_done);
+        self.clock.gas += gas_done - gas_started;
+        self.clock.dem += dem_done - dem_started;
         self.steps += 1;
         // From the step count, not summed, so that a time is the same however reached.
         self.t = self.steps as f64 * dt;
@@ -374,6 +423,7 @@ impl Simulation {
             dp: self.pressure_drop(),
             mass_residual: report.mass_residual,
             gas_substeps: report.substeps,
+            gas_courant: report.courant,
             particles_outside_grid: outside,
         })
     }
@@ -456,6 +506,25 @@ impl Simulation {
     #[must_use]
     pub fn substeps(&self) -> usize {
         self.substeps
+    }
+
+    /// Wall time of the phases of [`Simulation::step`] since this simulation was built
+    /// or restored (s).
+    #[must_use]
+    pub fn phase_seconds(&self) -> PhaseSeconds {
+        PhaseSeconds {
+            dem: self.clock.dem.as_secs_f64(),
+            coupling: self.clock.coupling.as_secs_f64(),
+            gas: self.clock.gas.as_secs_f64(),
+        }
+    }
+
+    /// The drag coefficient `K_i` (N s/m) of each particle, indexed like
+    /// [`World::particles`]: the drag `K_i (u_g − v_i)` of the last step's DEM sub-steps
+    /// (after [`Simulation::step`]; at construction, the drag of the first step's).
+    #[must_use]
+    pub fn drag_coefficients(&self) -> &[f64] {
+        &self.pf.k
     }
 
     /// The DEM world.

@@ -177,8 +177,9 @@ impl SweepCost {
 }
 
 /// The files (paths relative to the folders) that differ between run folders `a` and
-/// `b`, or that only one has, with the wall-time fields aside: `wall_seconds` of
-/// `summary.json` and the wall time recorded in `checkpoint.bin`. Every other byte
+/// `b`, or that only one has, with the wall-time fields aside: `wall_seconds` and
+/// `ledger.wall` of `summary.json`, and the wall times recorded in `checkpoint.bin`
+/// (the run's and its phases'). Every other byte
 /// counts. Empty for two runs of the same case.
 pub fn differing_run_files(a: &Path, b: &Path) -> Result<Vec<String>, SimError> {
     let (fa, fb) = (files_under(a, a)?, files_under(b, b)?);
@@ -235,11 +236,15 @@ fn summary_sans_wall(path: &Path) -> Result<serde_json::Value, SimError> {
     if let Some(m) = v.as_object_mut() {
         m.remove("wall_seconds");
     }
+    if let Some(m) = v.get_mut("ledger").and_then(|l| l.as_object_mut()) {
+        m.remove("wall");
+    }
     Ok(v)
 }
 
 fn checkpoint_sans_wall(path: &Path) -> Result<Vec<u8>, SimError> {
     let mut body = crate::checkpoint::read(path)?;
     body.progress.wall_before = 0.0;
+    body.progress.ledger.phases = crate::PhaseSeconds::default();
     Ok(postcard::to_allocvec(&body).expect("a checkpoint serialises"))
 }
