@@ -32,7 +32,8 @@ pub const PARTICLE_COURANT_LIMIT: f64 = 1.0;
 /// Largest ratio of the fluid step to the shortest particle relaxation time
 /// `tau_p = m_p / K_p` without a warning: 1. The drag is held over a fluid step (seed
 /// §2.4), an explicit step of the relaxation `dv/dt = (u_g − v) / tau_p`: it overshoots
-/// beyond 1 and diverges beyond 2.
+/// beyond 1 and diverges beyond 2 (validation refuses a scene whose relaxation time at
+/// the porosity floor and zero slip is below half the fluid step).
 pub const FLUID_DT_OVER_TAU_P_LIMIT: f64 = 1.0;
 /// Largest fraction of the gas cells at the porosity floor `coupling.eps_min` without a
 /// warning: 1 %. A cell at the floor carries less solid volume than its particles have.

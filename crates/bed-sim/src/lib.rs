@@ -60,6 +60,7 @@ mod overrides;
 mod run;
 mod scene;
 mod sim;
+mod stability;
 pub mod sweep;
 pub mod umf;
 mod validate;
@@ -81,6 +82,7 @@ pub use scene::{
     PreparationSpec, Probe, SCENE_FORMAT, Scene, SceneError, TimeSpec,
 };
 pub use sim::{Diagnostics, PhaseSeconds, PreparedBed, SimState, Simulation, in_id_order, prepare};
+pub use stability::MAX_FLUID_DT_OVER_TAU_P;
 pub use validate::{MAX_CELLS, MAX_INLET_VELOCITY, MAX_INLETS, MAX_PARTICLES, MAX_SCHEDULE_POINTS};
 
 /// Errors of a simulation, with the context a user needs.

@@ -172,6 +172,7 @@ impl Scene {
         self.validate_counts()?;
         self.validate_lattice()?;
         self.validate_inlets()?;
+        self.validate_relaxation()?;
         self.contact.prepare().map_err(|e| SceneError::Range {
             key: contact_key(&self.contact),
             value: format!("{:?}", self.contact),
