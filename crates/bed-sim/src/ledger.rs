@@ -386,7 +386,9 @@ impl Ledger {
     fn warnings_of(&self, scene: &Scene, first: &FirstPassed) -> Vec<String> {
         let at = |t: Option<f64>| t.map_or(String::new(), |t| format!(", first at t = {t:.6} s"));
         let mut w = Vec::new();
-        if self.t_c_over_dt_dem < T_C_OVER_DT_DEM_LIMIT {
+        // With a tolerance for the round-off of dt = fluid_dt / n at exactly the limit
+        // (the `quick` preset's 10 steps per collision).
+        if self.t_c_over_dt_dem < T_C_OVER_DT_DEM_LIMIT * (1.0 - 1e-9) {
             w.push(format!(
                 "t_c/dt_dem = {:.2} DEM steps per collision, below {T_C_OVER_DT_DEM_LIMIT}: collisions are resolved coarsely; raise dem.steps_per_collision",
                 self.t_c_over_dt_dem
