@@ -64,6 +64,15 @@ fn run_t_startup(dir: &Path) -> Option<f64> {
     })
 }
 
+/// The run's ledger from its summary (null without one, or for a summary written
+/// before the ledger existed).
+fn run_ledger(dir: &Path) -> Option<bed_sim::ledger::Ledger> {
+    let text = std::fs::read_to_string(dir.join(bed_sim::layout::SUMMARY)).ok()?;
+    serde_json::from_str::<bed_sim::io::Summary>(&text)
+        .ok()?
+        .ledger
+}
+
 /// One run's report as the comparison needs it.
 struct RunReport {
     dir: PathBuf,
@@ -163,6 +172,7 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
         Some(MixingOutcome::NotComputed(why)) => Some(why.as_str()),
         _ => None,
     };
+    let ledger = run_ledger(a.dir);
     println!(
         "{}",
         serde_json::json!({
@@ -186,6 +196,7 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
             "lacey_index_last_t_s": last_mixing.map(|r| r.0),
             "mixing_csv": series.map(|m| m.csv.display().to_string()),
             "mixing_note": mixing_note,
+            "ledger": ledger,
         })
     );
     Ok(RunReport {

@@ -55,11 +55,13 @@ mod inlet;
 pub mod io;
 mod keys;
 pub mod layout;
+pub mod ledger;
 pub mod mixing;
 mod overrides;
 mod run;
 mod scene;
 mod sim;
+mod stability;
 pub mod sweep;
 pub mod umf;
 mod validate;
@@ -80,7 +82,8 @@ pub use scene::{
     BedSpec, DEFAULT_GRAVITY, DemSpec, GasSpec, GridSpec, OutputSpec, PRESETS, ParticleSpec,
     PreparationSpec, Probe, SCENE_FORMAT, Scene, SceneError, TimeSpec,
 };
-pub use sim::{Diagnostics, PreparedBed, SimState, Simulation, in_id_order, prepare};
+pub use sim::{Diagnostics, PhaseSeconds, PreparedBed, SimState, Simulation, in_id_order, prepare};
+pub use stability::MAX_FLUID_DT_OVER_TAU_P;
 pub use validate::{MAX_CELLS, MAX_INLET_VELOCITY, MAX_INLETS, MAX_PARTICLES, MAX_SCHEDULE_POINTS};
 
 /// Errors of a simulation, with the context a user needs.
