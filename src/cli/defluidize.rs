@@ -131,8 +131,8 @@ pub fn analyse(dir: &Path, file: &PlanFile) -> Result<(), CliError> {
     draw(&png, &curve, fit.as_ref().ok(), file.bed_weight_pa)?;
     let bed = file.porosity.map(|eps_g| PackedBedProps {
         eps_g,
-        d_p: scene.particles.diameter,
-        rho_p: scene.particles.density,
+        d_p: scene.sauter_diameter(),
+        rho_p: scene.mean_density(),
         rho_g: scene.gas_density(),
         mu_g: scene.gas.viscosity,
         g: -scene.gravity[1],

@@ -114,7 +114,7 @@ impl Scene {
     #[must_use]
     pub fn cost(&self) -> Estimate {
         let r = RATES;
-        let particles = self.particles.nx as u64 * self.particles.ny as u64;
+        let particles = self.particle_count();
         let cells = self.grid.nx as u64 * self.grid.ny as u64;
         let dt = self.time.fluid_dt;
         let fluid_steps = (self.time.t_end / dt).round() as u64;
@@ -153,17 +153,22 @@ impl Scene {
     }
 
     /// The DEM step target `t_c / steps_per_collision` (s), `t_c` the binary collision
-    /// time of two of the scene's particles at 10 m/s (for Hertz–Mindlin, which depends
-    /// on the speed).
+    /// time of two of the scene's smallest particles (of each species, the lightest) at
+    /// 10 m/s (for Hertz–Mindlin, which depends on the speed).
     pub(crate) fn dem_dt_target(&self) -> f64 {
-        let r = 0.5 * self.particles.diameter;
-        let m = self.particles.density * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
-        let t_c = match self.contact.prepare() {
-            Ok(model) => model
-                .collision_time(0.5 * m, 0.5 * r, 10.0)
-                .min(model.collision_time(m, r, 10.0)),
-            Err(_) => f64::NAN,
+        let (Ok(species), Ok(model)) = (self.species(), self.contact.prepare()) else {
+            return f64::NAN;
         };
+        let t_c = species
+            .iter()
+            .map(|s| {
+                let r = 0.5 * s.d_min();
+                let m = s.density * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+                model
+                    .collision_time(0.5 * m, 0.5 * r, 10.0)
+                    .min(model.collision_time(m, r, 10.0))
+            })
+            .fold(f64::INFINITY, f64::min);
         t_c / self.dem.steps_per_collision
     }
 }

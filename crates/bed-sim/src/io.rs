@@ -20,18 +20,27 @@ pub(crate) fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), S
     std::fs::rename(&tmp, path).map_err(io_err(path))
 }
 
-/// Writes particles as CSV `id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,radius_m` with every f64 in its
-/// shortest round-trip form, so reading it back is exact. Written to a temporary file
-/// and renamed, so a reader never sees half a file.
+/// The columns of a bed file; a bed of particles of several densities adds `mass_kg`.
+const BED_HEADER: &str = "id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,radius_m";
+
+/// Writes particles as CSV `id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,radius_m`
+/// (and `mass_kg` when the particles are not all of one density: a mixture of species)
+/// with every f64 in its shortest round-trip form, so reading it back is exact. Written
+/// to a temporary file and renamed, so a reader never sees half a file.
 pub fn write_particles(path: &Path, p: &Particles) -> Result<(), SimError> {
-    let mut s =
-        String::from("id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,radius_m\n");
+    let with_mass = !one_density(p);
+    let mut s = String::from(BED_HEADER);
+    s.push_str(if with_mass { ",mass_kg\n" } else { "\n" });
     for i in 0..p.len() {
         let (x, v, w) = (p.pos[i], p.vel[i], p.omega[i]);
         s.push_str(&format!(
-            "{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}\n",
+            "{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
             p.id[i], x[0], x[1], x[2], v[0], v[1], v[2], w[0], w[1], w[2], p.radius[i]
         ));
+        if with_mass {
+            s.push_str(&format!(",{:?}", p.mass[i]));
+        }
+        s.push('\n');
     }
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
@@ -39,14 +48,22 @@ pub fn write_particles(path: &Path, p: &Particles) -> Result<(), SimError> {
     write_atomic(path, s)
 }
 
+/// Whether every particle has the density of the first (to 1e-9 relative).
+fn one_density(p: &Particles) -> bool {
+    let rho = |i: usize| p.mass[i] / (4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3));
+    (1..p.len()).all(|i| (rho(i) / rho(0) - 1.0).abs() <= 1e-9)
+}
+
 /// Fastest particle (or particle surface) in a bed file (m/s): a bed starts at or near
 /// rest; faster is not a bed.
 pub const MAX_BED_SPEED: f64 = 100.0;
 
-/// Reads what [`write_particles`] wrote, as the packed bed of `scene` (its particle
-/// density). Refused, naming the file and the line: a file with no particles, a row
-/// that is not 11 numbers, a radius more than a factor 2 from the scene's
-/// `particles.diameter / 2`, a centre outside the bed, and two particles overlapping by
+/// Reads what [`write_particles`] wrote, as the packed bed of `scene` (the masses of
+/// its `mass_kg` column, else of the scene's one particle density). Refused, naming the
+/// file and the line: a file with no particles, a row that is not 11 numbers (12 with
+/// `mass_kg`), a file without masses for a scene of several densities, a radius more
+/// than a factor 2 outside the scene's radii (`particles.diameter / 2`, or those its
+/// species draw), a centre outside the bed, and two particles overlapping by
 /// more than 10 % of the smaller radius (a packed bed's contacts overlap by well under
 /// 1 %; more is a file of another scene, or a placement that would explode), and a
 /// particle faster than [`MAX_BED_SPEED`].
@@ -56,10 +73,32 @@ pub fn read_particles(path: &Path, scene: &Scene) -> Result<Particles, SimError>
         path: path.display().to_string(),
         source: std::io::Error::new(std::io::ErrorKind::InvalidData, what),
     };
-    let r_scene = 0.5 * scene.particles.diameter;
+    let species = scene.species()?;
+    let r_min = 0.5
+        * species
+            .iter()
+            .map(|s| s.d_min())
+            .fold(f64::INFINITY, f64::min);
+    let r_scene = 0.5 * species.iter().map(|s| s.d_max()).fold(0.0, f64::max);
+    let density = species[0].density;
+    let one_density = species.iter().all(|s| s.density == density);
     let size = [scene.bed.width, scene.bed.height, scene.bed.thickness];
     let mut p = Particles::default();
-    for (n, line) in std::io::BufReader::new(file).lines().enumerate().skip(1) {
+    let mut lines = std::io::BufReader::new(file).lines().enumerate();
+    let with_mass = match lines.next() {
+        Some((_, header)) => header
+            .map_err(io_err(path))?
+            .trim_end()
+            .ends_with(",mass_kg"),
+        None => false,
+    };
+    if !with_mass && !one_density {
+        return Err(bad(
+            "has no mass_kg column, and the scene's species have several densities".into(),
+        ));
+    }
+    let columns = if with_mass { 11 } else { 10 };
+    for (n, line) in lines {
         let line = line.map_err(io_err(path))?;
         let row = || format!("line {}: '{}'", n + 1, clip(&line));
         let v: Vec<f64> = line
@@ -67,16 +106,27 @@ pub fn read_particles(path: &Path, scene: &Scene) -> Result<Particles, SimError>
             .skip(1)
             .map(str::parse)
             .collect::<Result<_, _>>()
-            .map_err(|_| bad(format!("{}: not id and 10 numbers", row())))?;
-        if v.len() != 10 || v.iter().any(|x| !x.is_finite()) {
-            return Err(bad(format!("{}: not id and 10 finite numbers", row())));
-        }
-        if !(0.5 * r_scene..=2.0 * r_scene).contains(&v[9]) {
+            .map_err(|_| bad(format!("{}: not id and {columns} numbers", row())))?;
+        if v.len() != columns || v.iter().any(|x| !x.is_finite()) {
             return Err(bad(format!(
-                "{}: radius {} m is not within a factor 2 of the scene's {r_scene} m",
+                "{}: not id and {columns} finite numbers",
+                row()
+            )));
+        }
+        if !(0.5 * r_min..=2.0 * r_scene).contains(&v[9]) {
+            let scene_r = if r_min == r_scene {
+                format!("{r_scene} m")
+            } else {
+                format!("[{r_min}, {r_scene}] m")
+            };
+            return Err(bad(format!(
+                "{}: radius {} m is not within a factor 2 of the scene's {scene_r}",
                 row(),
                 v[9]
             )));
+        }
+        if with_mass && v[10] <= 0.0 {
+            return Err(bad(format!("{}: mass {} kg is not > 0", row(), v[10])));
         }
         let speed = (v[3] * v[3] + v[4] * v[4] + v[5] * v[5]).sqrt();
         let spin = (v[6] * v[6] + v[7] * v[7] + v[8] * v[8]).sqrt();
@@ -94,8 +144,11 @@ pub fn read_particles(path: &Path, scene: &Scene) -> Result<Particles, SimError>
             )));
         }
         let i = p
-            .push([v[0], v[1], v[2]], v[9], scene.particles.density)
+            .push([v[0], v[1], v[2]], v[9], density)
             .map_err(|e| bad(format!("{}: {e}", row())))?;
+        if with_mass {
+            p.mass[i] = v[10];
+        }
         p.vel[i] = [v[3], v[4], v[5]];
         p.omega[i] = [v[6], v[7], v[8]];
     }

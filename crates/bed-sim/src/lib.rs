@@ -51,6 +51,7 @@ mod checkpoint;
 pub mod cost;
 pub mod defluidization;
 pub mod ensemble;
+mod fill;
 mod inlet;
 pub mod io;
 mod keys;
@@ -59,6 +60,7 @@ mod overrides;
 mod run;
 mod scene;
 mod sim;
+mod species;
 pub mod sweep;
 pub mod umf;
 mod validate;
@@ -68,6 +70,10 @@ pub use averages::{FieldAverages, FieldMeans};
 pub use coupling::{CouplingError, CouplingSettings, Formulation, Interpolation, PorosityScheme};
 pub use dem_contact::{ContactLaw, DemError, Dimension, Integrator, Par, Particles, World};
 pub use drag_correlations::DragModel;
+pub use fill::{
+    DEFAULT_MAX_ATTEMPTS, InitialFill, InsertSpec, RANDOM_FILL_LIMIT_3D, RANDOM_FILL_LIMIT_PLANAR,
+    Region,
+};
 pub use fv_gas::{Convection, GasError, GasSolver, Grid, Inlet, PressureForm};
 pub use inlet::{
     InletSpec, InletVelocity, Schedule, ScheduleInterpolation, SchedulePoint, VelocityProfile,
@@ -80,7 +86,10 @@ pub use scene::{
     PreparationSpec, Probe, SCENE_FORMAT, Scene, SceneError, TimeSpec,
 };
 pub use sim::{Diagnostics, PreparedBed, SimState, Simulation, in_id_order, prepare};
-pub use validate::{MAX_CELLS, MAX_INLET_VELOCITY, MAX_INLETS, MAX_PARTICLES, MAX_SCHEDULE_POINTS};
+pub use species::{SizeClass, SizeDistribution, Species, SpeciesSpec};
+pub use validate::{
+    MAX_CELLS, MAX_INLET_VELOCITY, MAX_INLETS, MAX_PARTICLES, MAX_SCHEDULE_POINTS, MAX_SPECIES,
+};
 
 /// Errors of a simulation, with the context a user needs.
 #[derive(Debug, thiserror::Error)]

@@ -190,24 +190,61 @@ pub struct GasSpec {
     pub pressure_form: Option<PressureForm>,
 }
 
-/// The particles: a lattice of `nx × ny` equal spheres (seed §3.1).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// The particles: what they are (one species, `diameter` and `density`, as the seed's
+/// §3.1; or several, `[[particles.species]]`) and where they start (a lattice of
+/// `nx × ny × nz` sites at `spacing`; or `[particles.insert]`, a random insertion in a
+/// box). See docs/bed-sim.md, "Particles and species".
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ParticleSpec {
-    /// Columns of the start lattice.
+    /// Columns of the start lattice (absent with `insert`).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub nx: usize,
-    /// Rows of the start lattice.
+    /// Rows of the start lattice (absent with `insert`).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub ny: usize,
-    /// Lattice spacing (m).
+    /// Layers of the start lattice through the thickness (default 1: one layer at mid
+    /// thickness, the seed's).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub nz: usize,
+    /// Lattice spacing (m) (absent with `insert`).
+    #[serde(default, skip_serializing_if = "is_zero_f64")]
     pub spacing: f64,
-    /// Diameter (m).
-    pub diameter: f64,
-    /// Density (kg/m³).
-    pub density: f64,
-    /// Largest random start offset in x and y (m).
+    /// Diameter (m) of the one species; absent with `species`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diameter: Option<f64>,
+    /// Density (kg/m³) of the one species; absent with `species`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    /// Largest random start offset of a lattice site in x and y (and z when `nz > 1`)
+    /// (m).
+    #[serde(default)]
     pub jitter: f64,
-    /// Seed of the offsets.
+    /// Seed of the lattice offsets, the random insertion, the species of each particle
+    /// and the drawn diameters.
     pub seed: u64,
+    /// The species, when more than the one of `diameter` and `density`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub species: Vec<crate::SpeciesSpec>,
+    /// A random insertion instead of the lattice.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub insert: Option<crate::InsertSpec>,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+fn is_zero_f64(x: &f64) -> bool {
+    *x == 0.0
+}
+
+fn one() -> usize {
+    1
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
 }
 
 impl ParticleSpec {
@@ -218,11 +255,14 @@ impl ParticleSpec {
         Self {
             nx: l.nx,
             ny: l.ny,
+            nz: 1,
             spacing: l.spacing,
-            diameter: 2.0 * l.radius,
-            density: l.density,
+            diameter: Some(2.0 * l.radius),
+            density: Some(l.density),
             jitter: l.jitter,
             seed: l.seed,
+            species: Vec::new(),
+            insert: None,
         }
     }
 }
@@ -473,17 +513,21 @@ impl Scene {
         toml::to_string_pretty(self).expect("a scene serialises")
     }
 
-    /// The start lattice of the particles, at mid thickness.
+    /// The start lattice of a single-species scene's particles (`nx × ny` at mid
+    /// thickness; [`Scene::initial_fill`] builds every fill, `nz` layers and species
+    /// included). For a scene of several species, its spheres have the largest
+    /// diameter and the first species' density.
     #[must_use]
     pub fn lattice(&self) -> dem_contact::bed::Lattice {
         let ps = &self.particles;
+        let first = self.species().ok().and_then(|s| s.into_iter().next());
         dem_contact::bed::Lattice {
             nx: ps.nx,
             ny: ps.ny,
             spacing: ps.spacing,
             z: 0.5 * self.bed.thickness,
-            radius: 0.5 * ps.diameter,
-            density: ps.density,
+            radius: 0.5 * ps.diameter.unwrap_or_else(|| self.largest_diameter()),
+            density: ps.density.or(first.map(|s| s.density)).unwrap_or(f64::NAN),
             jitter: ps.jitter,
             seed: ps.seed,
         }
@@ -541,7 +585,7 @@ impl Scene {
     pub fn bed_key(&self) -> String {
         let mut shaping = serde_json::to_string(&(
             self.bed,
-            self.particles,
+            &self.particles,
             self.contact,
             self.dem,
             PreparationShape {

@@ -63,10 +63,11 @@ fn set_dem_dt(world: &mut World, scene: &Scene) -> Result<usize, SimError> {
     Ok(n)
 }
 
-/// The seed's bed preparation: the lattice falls with no gas until settled.
+/// The seed's bed preparation: the start fill ([`Scene::initial_fill`]: the lattice or
+/// the random insertion) falls with no gas until settled.
 pub fn prepare(scene: &Scene, par: Par) -> Result<PreparedBed, SimError> {
-    let lattice = scene.lattice();
-    let mut world = World::try_new(lattice.build()?, walls(scene), world_settings(scene))?;
+    let fill = scene.initial_fill()?;
+    let mut world = World::try_new(fill.particles, walls(scene), world_settings(scene))?;
     set_dem_dt(&mut world, scene)?;
     let pr = &scene.preparation;
     let (settle_time, settled) =

@@ -6,6 +6,9 @@ use crate::{Scene, SceneError};
 use dem_contact::ContactLaw;
 use std::fmt::Write as _;
 
+mod particles;
+pub use particles::MAX_SPECIES;
+
 /// One bound of a range.
 #[derive(Debug, Clone, Copy)]
 enum Bound {
@@ -170,7 +173,7 @@ impl Scene {
         self.validate_scalars()?;
         self.validate_gas_density()?;
         self.validate_counts()?;
-        self.validate_lattice()?;
+        self.validate_particles()?;
         self.validate_inlets()?;
         self.contact.prepare().map_err(|e| SceneError::Range {
             key: contact_key(&self.contact),
@@ -181,7 +184,7 @@ impl Scene {
     }
 
     fn validate_scalars(&self) -> Result<(), SceneError> {
-        let (b, g, p) = (&self.bed, &self.gas, &self.particles);
+        let (b, g) = (&self.bed, &self.gas);
         let (d, c, t, pr) = (&self.dem, &self.coupling, &self.time, &self.preparation);
         let gravity = |d: usize, key| {
             Rule::new(key, self.gravity[d], "m/s^2")
@@ -209,16 +212,6 @@ impl Scene {
             Rule::new("gas.viscosity", g.viscosity, "Pa s")
                 .gt(0.0)
                 .le(1.0),
-            Rule::new("particles.diameter", p.diameter, "m")
-                .gt(0.0)
-                .le(1.0),
-            Rule::new("particles.density", p.density, "kg/m^3")
-                .gt(0.0)
-                .le(1e5),
-            Rule::new("particles.spacing", p.spacing, "m")
-                .gt(0.0)
-                .le(100.0),
-            Rule::new("particles.jitter", p.jitter, "m").ge(0.0),
             Rule::new("dem.steps_per_collision", d.steps_per_collision, "")
                 .ge(5.0)
                 .le(1000.0)
@@ -257,7 +250,7 @@ impl Scene {
     }
 
     fn validate_counts(&self) -> Result<(), SceneError> {
-        let (g, p) = (&self.grid, &self.particles);
+        let g = &self.grid;
         for (key, n) in [("grid.nx", g.nx), ("grid.ny", g.ny)] {
             require((1..=4096).contains(&n), key, n, "1 to 4096 cells")?;
         }
@@ -267,81 +260,11 @@ impl Scene {
             format!("{} x {}", g.nx, g.ny),
             format!("at most {MAX_CELLS} cells in all"),
         )?;
-        for (key, n) in [("particles.nx", p.nx), ("particles.ny", p.ny)] {
-            require(
-                n >= 1 && (n as u64) <= MAX_PARTICLES,
-                key,
-                n,
-                format!("1 to {MAX_PARTICLES}"),
-            )?;
-        }
-        let total = (p.nx as u64).checked_mul(p.ny as u64);
-        require(
-            total.is_some_and(|n| n <= MAX_PARTICLES),
-            "particles.nx/ny",
-            format!("{} x {}", p.nx, p.ny),
-            format!("at most {MAX_PARTICLES} particles in all"),
-        )?;
         require(
             (1..=10).contains(&self.gas.correctors),
             "gas.correctors",
             self.gas.correctors,
             "1 to 10",
-        )
-    }
-
-    fn validate_lattice(&self) -> Result<(), SceneError> {
-        let (b, g, p) = (&self.bed, &self.grid, &self.particles);
-        require(
-            p.spacing >= p.diameter,
-            "particles.spacing",
-            p.spacing,
-            format!(
-                ">= the diameter {} m, so that the start lattice has no overlaps",
-                p.diameter
-            ),
-        )?;
-        require(
-            p.jitter < 0.5 * (p.spacing - p.diameter) + 1e-15,
-            "particles.jitter",
-            p.jitter,
-            format!(
-                "in [0, (spacing - diameter)/2 = {}] m, so no two spheres start overlapping",
-                0.5 * (p.spacing - p.diameter)
-            ),
-        )?;
-        let need_w = p.nx as f64 * p.spacing;
-        require(
-            need_w <= b.width * (1.0 + 1e-12),
-            "particles.nx",
-            p.nx,
-            format!("the lattice is {need_w} m wide; the bed is {} m", b.width),
-        )?;
-        let need_h = p.ny as f64 * p.spacing;
-        require(
-            need_h <= b.height,
-            "particles.ny",
-            p.ny,
-            format!("the lattice is {need_h} m high; the bed is {} m", b.height),
-        )?;
-        require(
-            p.diameter <= b.thickness * (1.0 + 1e-12),
-            "particles.diameter",
-            p.diameter,
-            format!(
-                "<= bed.thickness {} m (a sphere must fit through the thickness)",
-                b.thickness
-            ),
-        )?;
-        let (dx, dy) = (b.width / g.nx as f64, b.height / g.ny as f64);
-        require(
-            dx.min(dy) >= p.diameter,
-            "grid.nx/ny",
-            format!("{dx:.4} x {dy:.4} m cells"),
-            format!(
-                "cells at least one particle diameter ({} m) across: the volume-averaged equations need several particles per cell (Wang et al. 2009 recommend about 3 d)",
-                p.diameter
-            ),
         )
     }
 

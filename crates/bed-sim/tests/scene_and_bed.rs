@@ -32,7 +32,7 @@ fn error_of(edit: impl Fn(&mut Scene)) -> String {
 
 #[test]
 fn bad_scenes_name_the_key_the_value_and_the_range() {
-    let e = error_of(|s| s.particles.diameter = -0.004);
+    let e = error_of(|s| s.particles.diameter = Some(-0.004));
     assert!(
         e.contains("particles.diameter") && e.contains("-0.004") && e.contains("(0, 1] m"),
         "{e}"
