@@ -249,7 +249,7 @@ fn polydisperse_porosity_conserves_the_particle_volume() {
             eps_min: 1e-6,
             ..CouplingSettings::default()
         };
-        let coupler = Coupler::try_new(grid.clone(), settings).unwrap();
+        let coupler = Coupler::try_new(grid, settings).unwrap();
         let mut eps = vec![0.0; grid.cells()];
         coupler.porosity(&p, &mut eps).unwrap();
         let v_solid: f64 = eps.iter().map(|e| (1.0 - e) * grid.cell_volume()).sum();
