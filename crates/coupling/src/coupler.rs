@@ -206,7 +206,9 @@ impl Coupler {
 
     /// `K_i`, the gas velocity and the porosity at every particle (eq. 8's
     /// coefficient), for gas density `rho` and viscosity `mu`, from the cell porosity
-    /// `eps` (one per gas cell); `out` is resized to the particles. In the
+    /// `eps` (one per gas cell); `out` is resized to the particles. Every correlation
+    /// takes the particle's own diameter `2 r_i` as `d_p` (its `Re_p` and `beta`), also
+    /// in a polydisperse bed. In the
     /// pressure-gradient formulation `K_i` uses `eps_g beta`. Builds fresh stencils; a
     /// time loop uses [`Coupler::particle_fluid_with`].
     pub fn particle_fluid(

@@ -8,7 +8,10 @@
 //! - Gas velocity at a particle: the cell value (the seed's) or linear interpolation of
 //!   the staggered face velocities ([`Interpolation`]).
 //! - The fluid force on each particle (eq. 8), `f_i = K_i (u_g − v_i)` with
-//!   `K_i = V_i beta / eps_p` from any drag correlation, and the momentum exchange
+//!   `K_i = V_i beta / eps_p` from any drag correlation, evaluated with the particle's
+//!   own diameter `d_p = 2 r_i` and volume `V_i` (so a polydisperse bed is coupled
+//!   particle by particle; no cell mean diameter, such as the Sauter mean of
+//!   Beetstra's polydisperse correction, enters), and the momentum exchange
 //!   `S_p = Σ f_i / V_cell` (eq. 7) per cell with the same kernel as the porosity,
 //!   handed to the gas as `S_p = A u − b`: `A = Σ w K_i / V` implicit, and `b` chosen so
 //!   that at the current gas velocity the sink is exactly eq. 7. So the cell sum of the
