@@ -128,8 +128,9 @@ impl Scene {
     /// insertion, species and diameters from `particles.seed`. A single-species
     /// lattice with `nz = 1` gives the bits `Scene::lattice().build()` gives. A
     /// random insertion that finds no place for a particle is refused, naming
-    /// `particles.insert.count`.
+    /// `particles.insert.count`; so is a scene that does not validate.
     pub fn initial_fill(&self) -> Result<InitialFill, SceneError> {
+        self.validate()?;
         let species = self.species()?;
         let n = self.particle_count() as usize;
         let counts = self.species_counts(&species)?;
