@@ -270,7 +270,7 @@ pub struct Ledger {
     /// from the drag coefficient the run used (the drag law at the particle's porosity
     /// and slip; limit [`FLUID_DT_OVER_TAU_P_LIMIT`]).
     pub fluid_dt_over_tau_p_max: f64,
-    /// The Stokes relaxation time of the scene's particle in its gas,
+    /// The Stokes relaxation time of the scene's smallest particle in its gas,
     /// `rho_p d_p² / (18 mu)` (s), for comparison.
     pub tau_p_stokes_s: f64,
     /// The porosity floor `coupling.eps_min`.
@@ -336,7 +336,6 @@ impl Ledger {
         let share = |s: f64| if wall > 0.0 { s / wall } else { 0.0 };
         let ph = run.phases;
         let (friction, restitution) = friction_restitution(&scene.contact);
-        let p = &scene.particles;
         let mut ledger = Self {
             wall: WallLedger {
                 particle_steps_per_second: share(particle_steps as f64),
@@ -360,7 +359,11 @@ impl Ledger {
             gas_substeps_max: tally.gas_substeps_max,
             particle_courant_max: tally.particle_courant_max,
             fluid_dt_over_tau_p_max: tally.fluid_dt_over_tau_p_max,
-            tau_p_stokes_s: p.density * p.diameter * p.diameter / (18.0 * scene.gas.viscosity),
+            tau_p_stokes_s: scene
+                .smallest_spheres()
+                .into_iter()
+                .map(|(d, rho)| rho * d * d / (18.0 * scene.gas.viscosity))
+                .fold(f64::INFINITY, f64::min),
             porosity_floor: scene.coupling.eps_min,
             porosity_floor_fraction_max: tally.porosity_floor_fraction_max,
             active: ActiveParts {

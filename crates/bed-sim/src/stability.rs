@@ -17,19 +17,37 @@ pub const MAX_FLUID_DT_OVER_TAU_P: f64 = 2.0;
 
 impl Scene {
     /// The shortest relaxation time `tau_p = m_p / K_p` (s) the coupling can give the
-    /// scene's particle: its drag law at zero slip, at the porosity in
+    /// scene's particles: its drag law at zero slip for the smallest sphere of each
+    /// species (the relaxation time grows with the diameter), at the porosity in
     /// [`coupling.eps_min`, 1] (65 evenly spaced values) where `K_p` is largest, with the
     /// porosity there. Slip only adds drag, so a moving particle relaxes faster still:
     /// the run's ledger reports the relaxation times it met.
     #[must_use]
     pub fn shortest_relaxation_time(&self) -> (f64, f64) {
-        let (p, c) = (&self.particles, &self.coupling);
-        let mass = p.density * std::f64::consts::PI / 6.0 * p.diameter.powi(3);
+        self.smallest_spheres()
+            .into_iter()
+            .map(|(d, rho)| self.relaxation_time_of(d, rho))
+            .fold((f64::INFINITY, 1.0), |a, b| if b.0 < a.0 { b } else { a })
+    }
+
+    /// `(diameter, density)` of the smallest sphere of each species (none if the
+    /// species do not resolve: the scene's validation names why).
+    pub(crate) fn smallest_spheres(&self) -> Vec<(f64, f64)> {
+        self.species()
+            .map(|all| all.iter().map(|s| (s.d_min(), s.density)).collect())
+            .unwrap_or_default()
+    }
+
+    /// The shortest relaxation time of a sphere of diameter `d` (m) and density `rho`
+    /// (kg/m³) over the porosities, with the porosity where it is reached.
+    fn relaxation_time_of(&self, d: f64, rho: f64) -> (f64, f64) {
+        let c = &self.coupling;
+        let mass = rho * std::f64::consts::PI / 6.0 * d.powi(3);
         let k_at = |eps_g: f64| {
             let s = DragState {
                 eps_g,
                 slip: 0.0,
-                d_p: p.diameter,
+                d_p: d,
                 rho_g: self.gas_density(),
                 mu_g: self.gas.viscosity,
             };
