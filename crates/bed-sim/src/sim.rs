@@ -246,7 +246,9 @@ impl Simulation {
                 Formulation::PressureGradient => PressureForm::PorosityWeighted,
             });
         let settings = GasSettings {
-            rho: scene.gas_density(),
+            density: fv_gas::DensityModel::Constant {
+                rho: scene.gas_density(),
+            },
             mu: scene.gas.viscosity,
             gravity: scene.gravity,
             pressure_form,

@@ -205,7 +205,8 @@ impl Coupler {
     }
 
     /// `K_i`, the gas velocity and the porosity at every particle (eq. 8's
-    /// coefficient), for gas density `rho` and viscosity `mu`, from the cell porosity
+    /// coefficient), for the gas density of the particle's cell
+    /// ([`GasSolver::density`]) and the gas viscosity `mu`, from the cell porosity
     /// `eps` (one per gas cell); `out` is resized to the particles. In the
     /// pressure-gradient formulation `K_i` uses `eps_g beta`. Builds fresh stencils; a
     /// time loop uses [`Coupler::particle_fluid_with`].
@@ -281,9 +282,12 @@ impl Coupler {
         u_g: &mut [[f64; 3]],
         e: &mut [f64],
     ) {
-        let (rho, mu) = (gas.settings().rho, gas.settings().mu);
+        let (density, mu) = (gas.density(), gas.settings().mu);
         for j in 0..k.len() {
             let i = start + j;
+            // The gas density of the particle's cell (the same everywhere when it is
+            // constant).
+            let rho = density[st.cell[i]];
             let ug = self.gas_velocity_of(st, gas, i);
             let eps_g = self
                 .porosity_of(st, eps, i)

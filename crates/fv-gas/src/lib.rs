@@ -5,17 +5,24 @@
 //! cell pressures.
 //!
 //! ```text
-//! ∂eps_g/∂t + ∇·(eps_g u) = 0                                               (eq. 3, rho const)
+//! ∂(eps_g rho)/∂t + ∇·(eps_g rho u) = 0                                             (eq. 3)
 //! ∂(eps_g rho u)/∂t + ∇·(eps_g rho u u) = −G ∇p + ∇·(eps_g tau) + eps_g rho g − S_p   (eq. 4)
 //! S_p = A u − b     (interphase exchange: implicit coefficient A, explicit part b, per cell)
 //! ```
 //!
 //! with `G = 1` (the seed's form, [`PressureForm::Gradient`]) or `G = eps_g`
 //! ([`PressureForm::PorosityWeighted`]), and `tau = mu (∇u + ∇uᵀ) − 2/3 mu (∇·u) I`
-//! (eq. 5 with zero bulk viscosity). The gas density is constant, from the ideal gas law
-//! at the scene's temperature and outlet pressure ([`ideal_gas_density`]): pressure
-//! differences in a bed are a few kPa against 101 kPa, a few per cent of density, and the
-//! Mach number is below 0.15.
+//! (eq. 5 with zero bulk viscosity); `p` is a gauge pressure. The density is
+//! [`GasSettings::density`]: [`DensityModel::Constant`] (eq. 3 becomes
+//! `∂eps_g/∂t + ∇·(eps_g u) = 0`; [`GasSettings::air`] takes it from the ideal gas law
+//! at 293 K and 101325 Pa, [`ideal_gas_density`]: pressure differences in a bed are a
+//! few kPa against 101 kPa, a few per cent of density, and the Mach number is below
+//! 0.15), or [`DensityModel::IdealGas`], `rho = psi (p_ref + p)` per cell with
+//! `psi = M/(R T)`: the seed's Table 2 (density from the ideal gas law) and §2.4 (PISO
+//! "for variable density flow"), isothermal. Its pressure equation carries the
+//! compressibility term `V eps_g psi ∂p/∂t` of OpenFOAM's rhoPimpleFoam (see
+//! src/solver/piso.rs); the face densities of a step are the cell densities at its
+//! start, interpolated (src/solver/density.rs).
 //!
 //! Discretisation: a staggered (MAC) grid — velocities on faces, pressure and porosity in
 //! cells. The staggered arrangement needs no Rhie–Chow interpolation to avoid
@@ -92,6 +99,71 @@ pub fn ideal_gas_density(p: f64, t: f64, m: f64) -> f64 {
     p * m / (GAS_CONSTANT * t)
 }
 
+/// How the gas density follows from the state: the equation of state of the solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)
+)]
+pub enum DensityModel {
+    /// The same density everywhere and always: the continuity equation is that of
+    /// volume, `∂eps_g/∂t + ∇·(eps_g u) = 0`.
+    Constant {
+        /// Density (kg/m³).
+        rho: f64,
+    },
+    /// An isothermal ideal gas: `rho = (p_ref + p) M / (R T)` per cell (the seed's
+    /// Table 2, "rho_g is determined using the ideal gas law"), `p` the solver's gauge
+    /// pressure, and the continuity equation of mass,
+    /// `∂(eps_g rho)/∂t + ∇·(eps_g rho u) = 0` (the seed's eq. 3).
+    IdealGas {
+        /// Absolute pressure at zero gauge pressure (Pa): the gauge pressures the
+        /// solver works in are relative to it.
+        p_ref: f64,
+        /// Temperature (K), the same everywhere.
+        temperature: f64,
+        /// Molar mass (kg/mol).
+        molar_mass: f64,
+    },
+}
+
+impl DensityModel {
+    /// Dry air at 293 K as an ideal gas, gauge pressures relative to 101325 Pa.
+    #[must_use]
+    pub fn ideal_gas_air() -> Self {
+        Self::IdealGas {
+            p_ref: 101_325.0,
+            temperature: 293.0,
+            molar_mass: AIR_MOLAR_MASS,
+        }
+    }
+
+    /// The compressibility `psi = ∂rho/∂p` (s²/m²): `M / (R T)` for the ideal gas,
+    /// 0 for a constant density.
+    #[must_use]
+    pub fn compressibility(&self) -> f64 {
+        match *self {
+            Self::Constant { .. } => 0.0,
+            Self::IdealGas {
+                temperature,
+                molar_mass,
+                ..
+            } => molar_mass / (GAS_CONSTANT * temperature),
+        }
+    }
+
+    /// The density (kg/m³) at gauge pressure `p` (Pa): `rho`, or
+    /// `psi (p_ref + p)` for the ideal gas.
+    #[must_use]
+    pub fn density_at(&self, p: f64) -> f64 {
+        match *self {
+            Self::Constant { rho } => rho,
+            Self::IdealGas { p_ref, .. } => self.compressibility() * (p_ref + p),
+        }
+    }
+}
+
 /// Which pressure-gradient term the momentum equation carries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -122,8 +194,8 @@ pub enum Convection {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct GasSettings {
-    /// Gas density (kg/m³).
-    pub rho: f64,
+    /// The gas density: constant, or the ideal gas law per cell.
+    pub density: DensityModel,
     /// Dynamic viscosity (Pa s).
     pub mu: f64,
     /// Gravity (m/s²).
@@ -140,12 +212,16 @@ pub struct GasSettings {
 }
 
 impl GasSettings {
-    /// Air at 293 K and 101325 Pa (the seed's Table 2): rho from the ideal gas law,
-    /// mu = 1.8e-5 Pa s, gravity 9.81 m/s² along −y, 2 correctors, van Leer, Co ≤ 0.5.
+    /// Air at 293 K and 101325 Pa (the seed's Table 2): a constant density from the
+    /// ideal gas law, mu = 1.8e-5 Pa s, gravity 9.81 m/s² along −y, 2 correctors, van
+    /// Leer, Co ≤ 0.5. With `density:` [`DensityModel::ideal_gas_air`], the same air
+    /// compressible.
     #[must_use]
     pub fn air() -> Self {
         Self {
-            rho: ideal_gas_density(101_325.0, 293.0, AIR_MOLAR_MASS),
+            density: DensityModel::Constant {
+                rho: ideal_gas_density(101_325.0, 293.0, AIR_MOLAR_MASS),
+            },
             mu: 1.8e-5,
             gravity: [0.0, -9.81, 0.0],
             pressure_form: PressureForm::Gradient,

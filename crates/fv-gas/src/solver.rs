@@ -9,6 +9,7 @@
 mod adaptive;
 mod boundary;
 mod convection;
+mod density;
 mod diffusion;
 mod lattice;
 mod momentum;
@@ -17,9 +18,10 @@ mod porosity;
 mod stress;
 
 use crate::pressure::PressureSystem;
-use crate::{Boundaries, Exchange, GasError, GasSettings, Grid};
+use crate::{Boundaries, DensityModel, Exchange, GasError, GasSettings, Grid, Top};
 use boundary::{Boundary, FaceKind};
 use convection::ConvectionStencils;
+use density::Density;
 use diffusion::DiffusionStencils;
 use lattice::{FixedFace, Unknown};
 use porosity::Porosity;
@@ -29,7 +31,9 @@ use stress::StressStencils;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepReport {
     /// Largest cell mass imbalance after the last corrector, relative to the largest
-    /// face volume flux through that cell (0 for a cell with no flux).
+    /// face volume flux through that cell (0 for a cell with no flux); for the ideal
+    /// gas, relative to the largest face mass flux or stored mass `V eps_g rho / dt`
+    /// of the cell.
     pub mass_residual: f64,
     /// Gauss–Seidel sweeps of the momentum predictor.
     pub predictor_sweeps: usize,
@@ -38,6 +42,11 @@ pub struct StepReport {
     /// Sub-steps taken: 1 for [`GasSolver::step`]; for [`GasSolver::step_adaptive`]
     /// the number of equal pieces the step was cut into to respect the Courant limit.
     pub substeps: usize,
+    /// Net gas mass that left through the boundary over the step (kg): through the
+    /// outlets minus through the inlets, `dt Σ_f rho_f eps_f A_f u_f` with the face
+    /// densities of the step. With the change of the gas mass `Σ_cells eps_g rho V`
+    /// it closes the step's mass balance.
+    pub boundary_outflow: f64,
 }
 
 /// Everything of a [`GasSolver`] that carries from one step to the next — face
@@ -62,7 +71,7 @@ pub struct GasState {
 /// Most sub-steps [`GasSolver::step_adaptive`] cuts a step into before giving up.
 pub const MAX_SUBSTEPS: usize = 256;
 
-/// The gas phase on a grid: face velocities, cell pressure and porosity.
+/// The gas phase on a grid: face velocities, cell pressure, density and porosity.
 #[derive(Debug, Clone)]
 pub struct GasSolver {
     grid: Grid,
@@ -78,6 +87,7 @@ pub struct GasSolver {
     /// Cell pressure (Pa, gauge).
     p: Vec<f64>,
     por: Porosity,
+    density: Density,
     /// Link index of each interior face (pressure matrix), per component.
     face_link: [Vec<usize>; 3],
     pressure: PressureSystem,
@@ -117,12 +127,14 @@ impl GasSolver {
     /// A solver at rest (zero velocity, zero gauge pressure, porosity 1).
     pub fn try_new(grid: Grid, settings: GasSettings, bc: Boundaries) -> Result<Self, GasError> {
         check_settings(&settings)?;
+        check_outlet_density(&settings, &bc)?;
         boundary::check_inlets(&grid, &bc)?;
         let bnd = Boundary::classify(&grid, &boundary::patches(&bc), bc.inlets.len())?;
         let unknown = std::array::from_fn(|d| lattice::unknowns(&grid, &bnd.kinds[d], d));
         let fixed = std::array::from_fn(|d| lattice::fixed_faces(&grid, &bnd.kinds[d], d));
         let (links, face_link) = lattice::links(&grid, &bnd.kinds);
         let por = Porosity::new(&grid, &fixed);
+        let density = Density::new(settings.density, &grid, &por);
         let stencils = ConvectionStencils::new(&grid, &bnd, &por, &unknown)?;
         let diffusion = DiffusionStencils::new(&grid, &bnd, &por, &unknown);
         let stress = StressStencils::new(&grid, &por, &unknown);
@@ -139,6 +151,7 @@ impl GasSolver {
             u: per_face(&grid, 0.0),
             p: vec![0.0; n],
             por,
+            density,
             face_link,
             pressure,
             a_p: per_face(&grid, 0.0),
@@ -206,6 +219,7 @@ impl GasSolver {
         self.set_porosity(&state.eps)?;
         self.u = state.u;
         self.p = state.p;
+        self.density.update_cells(&self.p);
         self.steps = state.steps;
         Ok(())
     }
@@ -262,6 +276,13 @@ impl GasSolver {
     #[must_use]
     pub fn pressure(&self) -> &[f64] {
         &self.p
+    }
+
+    /// Cell gas density (kg/m³) after the last step: the constant density, or
+    /// `psi (p_ref + p)` of the cell pressure for the ideal gas.
+    #[must_use]
+    pub fn density(&self) -> &[f64] {
+        &self.density.cell
     }
 
     /// Cell porosity of the last step.
@@ -334,6 +355,8 @@ impl GasSolver {
         }
         self.impose_fixed_velocities();
         self.por.advance(&self.grid, &self.unknown, eps_new);
+        self.density
+            .start_step(&self.grid, &self.unknown, &self.fixed, &self.por);
         self.assemble_momentum(dt, ex);
         let sweeps = self.predictor();
         for _ in 0..self.settings.correctors {
@@ -341,11 +364,14 @@ impl GasSolver {
         }
         self.steps += 1;
         self.check_finite()?;
+        self.density.update_cells(&self.p);
+        self.check_density()?;
         Ok(StepReport {
             mass_residual: self.mass_residual(dt),
             predictor_sweeps: sweeps,
             courant,
             substeps: 1,
+            boundary_outflow: dt * self.boundary_outflow_rate(),
         })
     }
 
@@ -386,11 +412,70 @@ impl GasSolver {
         }
         Ok(())
     }
+
+    /// Refuses a cell density that is not positive (an absolute pressure
+    /// `p_ref + p <= 0`), naming the cell.
+    fn check_density(&self) -> Result<(), GasError> {
+        match self
+            .density
+            .cell
+            .iter()
+            .position(|&rho| rho.is_nan() || rho <= 0.0)
+        {
+            Some(index) => Err(GasError::Field {
+                field: "gas density",
+                index,
+                value: self.density.cell[index],
+                allowed: "> 0 kg/m^3 (an absolute pressure p_ref + p > 0)",
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Refuses an ideal gas whose outlet's absolute pressure `p_ref + p_out` is not
+/// positive.
+fn check_outlet_density(settings: &GasSettings, bc: &Boundaries) -> Result<(), GasError> {
+    match (settings.density, bc.top) {
+        (DensityModel::IdealGas { p_ref, .. }, Top::Outlet { pressure }) => check(
+            p_ref + pressure > 0.0,
+            "p_ref + outlet pressure",
+            p_ref + pressure,
+            "> 0 Pa (an absolute pressure)",
+        ),
+        _ => Ok(()),
+    }
+}
+
+/// Refuses a density model out of range, naming the field.
+fn check_density_model(model: &DensityModel) -> Result<(), GasError> {
+    match *model {
+        DensityModel::Constant { rho } => check(rho > 0.0, "density.rho", rho, "> 0 kg/m^3"),
+        DensityModel::IdealGas {
+            p_ref,
+            temperature,
+            molar_mass,
+        } => {
+            check(p_ref > 0.0, "density.p_ref", p_ref, "> 0 Pa (absolute)")?;
+            check(
+                temperature > 0.0,
+                "density.temperature",
+                temperature,
+                "> 0 K",
+            )?;
+            check(
+                molar_mass > 0.0,
+                "density.molar_mass",
+                molar_mass,
+                "> 0 kg/mol",
+            )
+        }
+    }
 }
 
 /// Refuses settings out of range (non-finite values included), naming the field.
 fn check_settings(settings: &GasSettings) -> Result<(), GasError> {
-    check(settings.rho > 0.0, "rho", settings.rho, "> 0 kg/m^3")?;
+    check_density_model(&settings.density)?;
     check(settings.mu > 0.0, "mu", settings.mu, "> 0 Pa s")?;
     for g in settings.gravity {
         check(true, "gravity", g, "finite (m/s^2) in every component")?;

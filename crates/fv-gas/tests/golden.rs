@@ -9,7 +9,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use fv_gas::{
-    Boundaries, Convection, Exchange, GasSettings, GasSolver, Grid, Inlet, PressureForm, Top,
+    Boundaries, Convection, DensityModel, Exchange, GasSettings, GasSolver, Grid, Inlet,
+    PressureForm, Top,
 };
 
 /// FNV-1a 64 of every face velocity (components in order) and then every cell pressure.
@@ -39,7 +40,7 @@ fn wave(grid: &Grid, t: f64) -> Vec<f64> {
 /// An Ergun-like implicit exchange coefficient (kg m⁻³ s⁻¹) in the cells denser than
 /// 0.7, on the current cell speed; zero elsewhere.
 fn ergun_exchange(gas: &GasSolver, eps: &[f64], ex: &mut Exchange) {
-    let (mu, rho, d) = (1.8e-5, gas.settings().rho, 0.004);
+    let (mu, rho, d) = (1.8e-5, gas.settings().density.density_at(0.0), 0.004);
     for c in 0..eps.len() {
         ex.implicit[c] = if eps[c] < 0.7 {
             let u = gas.cell_velocity(c);
@@ -100,7 +101,7 @@ fn seed_jet_upwind_porosity_weighted() {
 fn lid_driven_cavity_32() {
     let grid = Grid::planar(32, 32, 1.0, 1.0, 1.0).unwrap();
     let settings = GasSettings {
-        rho: 1.0,
+        density: DensityModel::Constant { rho: 1.0 },
         mu: 0.01,
         gravity: [0.0; 3],
         ..GasSettings::air()

@@ -1,6 +1,8 @@
 //! Misuse is refused with an error naming the argument, its value and what is expected.
 
-use fv_gas::{Boundaries, Exchange, GasError, GasSettings, GasSolver, Grid, Inlet, Top};
+use fv_gas::{
+    Boundaries, DensityModel, Exchange, GasError, GasSettings, GasSolver, Grid, Inlet, Top,
+};
 
 fn seed_grid() -> Grid {
     Grid::planar(15, 45, 0.15, 0.9, 0.004).unwrap()
@@ -185,10 +187,19 @@ fn non_finite_settings_name_the_field() {
     let refused = |settings: GasSettings| refused(settings, outlet(Vec::new()));
     let air = GasSettings::air();
     let err = refused(GasSettings {
-        rho: f64::NAN,
+        density: DensityModel::Constant { rho: f64::NAN },
         ..air
     });
-    assert_names(&err, &["rho = NaN", "> 0 kg/m^3"]);
+    assert_names(&err, &["density.rho = NaN", "> 0 kg/m^3"]);
+    let err = refused(GasSettings {
+        density: DensityModel::IdealGas {
+            p_ref: 101_325.0,
+            temperature: -1.0,
+            molar_mass: 0.029,
+        },
+        ..air
+    });
+    assert_names(&err, &["density.temperature = -1", "> 0 K"]);
     let err = refused(GasSettings {
         mu: f64::INFINITY,
         ..air

@@ -20,7 +20,7 @@ fn bed(nx: usize, ny: usize, inlets: Vec<Inlet>) -> GasSolver {
 
 /// Ergun's beta in the seed's convention for particles at rest (interstitial speed u).
 fn ergun_beta(eps: f64, u: f64) -> f64 {
-    let (mu, rho, d) = (1.8e-5, GasSettings::air().rho, 0.004);
+    let (mu, rho, d) = (1.8e-5, GasSettings::air().density.density_at(0.0), 0.004);
     let ep = 1.0 - eps;
     150.0 * ep * ep * mu / (eps * eps * d * d) + 1.75 * ep * rho * u.abs() / (eps * d)
 }
@@ -155,8 +155,8 @@ fn packed_block(form: fv_gas::PressureForm) {
             / 15.0
     };
     // The gradient inside the block, minus the gas's own weight (rho g).
-    let gradient =
-        (row_mean(12) - row_mean(27)) / (15.0 * grid.h[1]) - GasSettings::air().rho * 9.81;
+    let gradient = (row_mean(12) - row_mean(27)) / (15.0 * grid.h[1])
+        - GasSettings::air().density.density_at(0.0) * 9.81;
     let u = 1.0 / 0.42;
     let ergun = ergun_beta(0.42, u) * u;
     assert!(

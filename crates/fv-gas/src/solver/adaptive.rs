@@ -74,6 +74,7 @@ impl GasSolver {
             predictor_sweeps: 0,
             courant: 0.0,
             substeps: 0,
+            boundary_outflow: 0.0,
         };
         while left_pieces > 0 {
             let h = left / left_pieces as f64;
@@ -112,5 +113,6 @@ impl StepReport {
         self.predictor_sweeps += r.predictor_sweeps;
         self.courant = self.courant.max(r.courant);
         self.substeps += 1;
+        self.boundary_outflow += r.boundary_outflow;
     }
 }

@@ -1,4 +1,5 @@
-//! Explicit convection of `rho eps u_d` through the faces of each velocity control
+//! Explicit convection of `rho eps u_d` (density and porosity of the start of the
+//! step) through the faces of each velocity control
 //! volume, with the upwind or van Leer reconstruction.
 //!
 //! Where each control volume's fluxes and velocities come from depends only on the grid
@@ -247,12 +248,14 @@ impl GasSolver {
     /// `f`, per unit volume, through its two faces normal to `e` (stencil `line`).
     #[inline]
     fn convection_term(&self, d: usize, e: usize, f: usize, line: &Line, ext: &[f64]) -> f64 {
-        let rho = self.settings.rho;
         let h = self.grid.h[e];
-        let weights = if e == d {
-            &self.por.eps[..]
+        // Porosity and density where the mass flux crosses: at cell centres along the
+        // component, on the lattice edges across it.
+        let (weights, rho) = if e == d {
+            (&self.por.eps[..], &self.density.cell_old[..])
         } else {
-            self.por.edges(d, e)
+            let pl = super::porosity::plane_of(d, e);
+            (self.por.edges(d, e), &self.density.edge[pl][..])
         };
         let mut net = 0.0;
         for (carrier, s) in line.sides.iter().zip([-1isize, 1]) {
@@ -260,12 +263,14 @@ impl GasSolver {
                 Carrier::Nothing => continue,
                 Carrier::Outlet => {
                     let uo = ext[f];
-                    net += rho * self.por.face(d, f) * uo.max(0.0) * uo / h;
+                    let rho_f = self.density.face[d][f];
+                    net += rho_f * self.por.face(d, f) * uo.max(0.0) * uo / h;
                     continue;
                 }
                 Carrier::Flux { a, b, weight } => {
                     let u = &self.u[e];
-                    rho * weights[weight as usize] * (0.5 * (u[a as usize] + u[b as usize]))
+                    let w = weight as usize;
+                    rho[w] * weights[w] * (0.5 * (u[a as usize] + u[b as usize]))
                 }
             };
             if let Some(phi) = self.reconstruct(&line.points, s, m, ext) {

@@ -26,9 +26,11 @@ impl GasSolver {
 
     /// The momentum equation of the `k`-th unknown `d`-face, whose net convective
     /// outflow is `conv`.
+    /// The density is the face's, from the start of the step, in the new momentum as
+    /// in the old one (`eps_f rho_f (u − u_old)/dt` with the porosity's change).
     fn assemble_face(&mut self, d: usize, k: usize, conv: f64, dt: f64, ex: &Exchange) {
-        let rho = self.settings.rho;
         let f = self.unknown[d][k].f;
+        let rho = self.density.face[d][f];
         let eps_f = self.por.face(d, f);
         let eps_f_old = self.por.face_old[d][f];
         let (a_ex, b_ex) = self.face_exchange(d, k, ex);

@@ -1,8 +1,28 @@
 //! The PISO corrector: the pressure equation from continuity, and the velocity update.
+//!
+//! Continuity of cell `P` with `u_f = H_f/a_P − G ∂p/a_P` on the unknown faces,
+//! `F_f = eps_f A_f u_f` the volume flux out through face `f` and `rho_f` its density:
+//!
+//! ```text
+//! constant:  Σ_f c_f (p_P − p_nb) = −V (eps_P − eps_P,old)/dt − Σ_f eps_f A_f H_f/a_P
+//! ideal gas: V eps_P psi p_P / dt + Σ_f rho_f c_f (p_P − p_nb)
+//!              = −V (eps_P psi p_ref − eps_P,old rho_P,old)/dt − Σ_f rho_f eps_f A_f H_f/a_P
+//! ```
+//!
+//! with `c_f = eps_f A_f G/(a_P δ)` (known fluxes through inlets counted with `H`). The
+//! ideal gas's is `V ∂(eps rho)/∂t + Σ_f rho_f F_f = 0` (the seed's eq. 3) with
+//! `rho_P = psi (p_ref + p_P)` implicit in the new pressure and `rho_f` of the start of
+//! the step — the compressible pressure equation of OpenFOAM's rhoPimpleFoam (its
+//! `psi correction(ddt(p))` term is exact here: `rho` is linear in `p`), whose face
+//! densities OpenFOAM re-interpolates before each corrector; here they are held over
+//! the step, which keeps one factorisation per step. Its compressibility term is one
+//! more positive diagonal: the matrix stays symmetric positive definite on the same
+//! pattern (no reference cell is pinned in a closed domain: the diagonal fixes the
+//! pressure level, as the gas mass in the box does).
 
 use super::GasSolver;
 use super::momentum::{grad_p, neighbour_sum};
-use crate::{GasError, PressureForm};
+use crate::{DensityModel, GasError, PressureForm};
 
 impl GasSolver {
     /// One PISO corrector: `H = b + Σ nb u_nb` from the current velocities, the pressure
@@ -44,17 +64,36 @@ impl GasSolver {
         let vol = g.cell_volume();
         self.link_coef.iter_mut().for_each(|c| *c = 0.0);
         self.diag_extra.iter_mut().for_each(|c| *c = 0.0);
-        for c in 0..g.cells() {
-            self.rhs[c] = -vol * (self.por.eps[c] - self.por.eps_old[c]) / dt;
+        if self.density.compressible() {
+            self.add_compressibility(dt);
+        } else {
+            for c in 0..g.cells() {
+                self.rhs[c] = -vol * (self.por.eps[c] - self.por.eps_old[c]) / dt;
+            }
         }
         for d in 0..g.dims {
             self.add_prescribed_fluxes(d);
             self.add_unknown_fluxes(d);
         }
-        if !self.bnd.has_outlet {
+        if !self.bnd.has_outlet && !self.density.compressible() {
             // A closed domain: pin the first cell to 0 as the pressure reference.
             let mean = self.link_coef.iter().sum::<f64>() / self.link_coef.len().max(1) as f64;
             self.diag_extra[0] += mean;
+        }
+    }
+
+    /// The ideal gas's `V ∂(eps rho)/∂t` with `rho = psi (p_ref + p)`: its part in the
+    /// new pressure on the diagonal, the rest on the right-hand side.
+    fn add_compressibility(&mut self, dt: f64) {
+        let vol = self.grid.cell_volume();
+        let DensityModel::IdealGas { p_ref, .. } = self.density.model else {
+            return;
+        };
+        let psi = self.density.psi;
+        for c in 0..self.grid.cells() {
+            let (eps, eps_old) = (self.por.eps[c], self.por.eps_old[c]);
+            self.diag_extra[c] = vol * eps * psi / dt;
+            self.rhs[c] = -vol * (eps * psi * p_ref - eps_old * self.density.cell_old[c]) / dt;
         }
     }
 
@@ -62,7 +101,7 @@ impl GasSolver {
     fn add_prescribed_fluxes(&mut self, d: usize) {
         let area = self.grid.face_area(d);
         for face in &self.fixed[d] {
-            let flux = face.eps * area * self.u[d][face.f];
+            let flux = self.flux_weight(d, face.f) * (face.eps * area * self.u[d][face.f]);
             if let Some(c) = face.below {
                 self.rhs[c] -= flux;
             }
@@ -84,37 +123,50 @@ impl GasSolver {
                 PressureForm::Gradient => 1.0,
                 PressureForm::PorosityWeighted => eps_f,
             };
-            let flux_h = eps_f * area * self.hs[d][x.f];
+            let w = self.flux_weight(d, x.f);
+            let flux_h = w * (eps_f * area * self.hs[d][x.f]);
             self.rhs[x.lo] -= flux_h;
             if x.hi == usize::MAX {
-                let c_o = eps_f * area * gform / (self.a_p[d][x.f] * 0.5 * g.h[d]);
+                let c_o = w * (eps_f * area * gform / (self.a_p[d][x.f] * 0.5 * g.h[d]));
                 self.diag_extra[x.lo] += c_o;
                 self.rhs[x.lo] += c_o * x.p_out;
             } else {
                 self.rhs[x.hi] += flux_h;
                 self.link_coef[self.face_link[d][x.f]] =
-                    eps_f * area * gform / (self.a_p[d][x.f] * g.h[d]);
+                    w * (eps_f * area * gform / (self.a_p[d][x.f] * g.h[d]));
             }
         }
     }
 
-    /// Largest relative mass imbalance `|Σ_f eps_f A_f u_f + V ∂eps/∂t|` over cells.
+    /// Largest relative mass imbalance over cells: `|Σ_f eps_f A_f u_f + V ∂eps/∂t|`
+    /// with a constant density, relative to the largest of its terms;
+    /// `|Σ_f rho_f eps_f A_f u_f + V ∂(eps rho)/∂t|` for the ideal gas (with the new
+    /// cell densities), relative to the largest face mass flux or stored mass rate
+    /// `V eps rho/dt` (now or a step ago).
     pub(super) fn mass_residual(&self, dt: f64) -> f64 {
         let g = &self.grid;
         let vol = g.cell_volume();
         let mut worst = 0.0f64;
+        let (rho, rho_old) = (&self.density.cell, &self.density.cell_old);
         for c in 0..g.cells() {
             let [i, j, k] = g.ijk(c);
-            let mut net = vol * (self.por.eps[c] - self.por.eps_old[c]) / dt;
-            let mut scale = net.abs();
+            let (mut net, mut scale) = if self.density.compressible() {
+                let (now, before) = (self.por.eps[c] * rho[c], self.por.eps_old[c] * rho_old[c]);
+                // The stored masses are large against their change: what round-off
+                // leaves of the balance is relative to them.
+                (vol * (now - before) / dt, vol * now.max(before) / dt)
+            } else {
+                let net = vol * (self.por.eps[c] - self.por.eps_old[c]) / dt;
+                (net, net.abs())
+            };
             for d in 0..g.dims {
                 let area = g.face_area(d);
                 let mut hi = [i, j, k];
                 hi[d] += 1;
                 let fl = g.face(d, i, j, k);
                 let fh = g.face(d, hi[0], hi[1], hi[2]);
-                let out = self.por.face(d, fh) * area * self.u[d][fh];
-                let inn = self.por.face(d, fl) * area * self.u[d][fl];
+                let out = self.flux_weight(d, fh) * (self.por.face(d, fh) * area * self.u[d][fh]);
+                let inn = self.flux_weight(d, fl) * (self.por.face(d, fl) * area * self.u[d][fl]);
                 net += out - inn;
                 scale = scale.max(out.abs()).max(inn.abs());
             }
@@ -123,5 +175,33 @@ impl GasSolver {
             }
         }
         worst
+    }
+}
+
+impl GasSolver {
+    /// Net mass flow out through the boundary faces (kg/s): outlets and inlets, with
+    /// the face densities of the step (walls carry none).
+    pub(super) fn boundary_outflow_rate(&self) -> f64 {
+        let g = &self.grid;
+        let mut out = 0.0;
+        for d in 0..g.dims {
+            let area = g.face_area(d);
+            for x in &self.unknown[d] {
+                if x.hi == usize::MAX {
+                    let rho = self.density.face[d][x.f];
+                    out += rho * self.por.face(d, x.f) * area * self.u[d][x.f];
+                }
+            }
+            for x in &self.fixed[d] {
+                let rho = self.density.face[d][x.f];
+                let flux = rho * x.eps * area * self.u[d][x.f];
+                match (x.below, x.above) {
+                    (Some(_), None) => out += flux,
+                    (None, Some(_)) => out -= flux,
+                    _ => {}
+                }
+            }
+        }
+        out
     }
 }

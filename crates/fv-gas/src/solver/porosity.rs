@@ -14,6 +14,12 @@ fn plane(d: usize, e: usize) -> (usize, usize, usize) {
     (lo + hi - 1, lo, hi)
 }
 
+/// The index of the edge plane of directions `d ≠ e` (0: xy, 1: xz, 2: yz).
+#[inline]
+pub(crate) fn plane_of(d: usize, e: usize) -> usize {
+    plane(d, e).0
+}
+
 /// Node counts of the edge lattice of plane `(a, b)`: `n + 1` along `a` and `b`.
 fn edge_dims(grid: &Grid, (a, b): (usize, usize)) -> [usize; 3] {
     let mut m = grid.n;
@@ -153,13 +159,36 @@ impl Porosity {
 
     fn refresh_edges(&mut self, pl: usize) {
         for (out, around) in self.edge[pl].iter_mut().zip(&self.edge_cells[pl]) {
-            let (mut sum, mut cnt) = (0.0, 0.0);
-            for &c in &around.cells[..around.count] {
-                sum += self.eps[c];
-                cnt += 1.0;
-            }
-            *out = if cnt > 0.0 { sum / cnt } else { 1.0 };
+            *out = around.mean(&self.eps).unwrap_or(1.0);
         }
+    }
+
+    /// Edges of plane `pl` (0 for a plane the grid does not have).
+    pub fn edge_len(&self, pl: usize) -> usize {
+        self.edge[pl].len()
+    }
+
+    /// Into `out`, per edge of plane `pl`, the mean of the cell `values` around it, as
+    /// the edge porosity is of the cell porosity (unchanged where no cell is).
+    pub fn average_over_edges(&self, pl: usize, values: &[f64], out: &mut [f64]) {
+        for (out, around) in out.iter_mut().zip(&self.edge_cells[pl]) {
+            if let Some(mean) = around.mean(values) {
+                *out = mean;
+            }
+        }
+    }
+}
+
+impl EdgeCells {
+    /// The mean of `values` over the cells around the edge (`None` for no cell).
+    #[inline]
+    fn mean(&self, values: &[f64]) -> Option<f64> {
+        let (mut sum, mut cnt) = (0.0, 0.0);
+        for &c in &self.cells[..self.count] {
+            sum += values[c];
+            cnt += 1.0;
+        }
+        (cnt > 0.0).then(|| sum / cnt)
     }
 }
 

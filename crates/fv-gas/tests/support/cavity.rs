@@ -2,7 +2,9 @@
 //! standard check of the incompressible solver: a unit square, lid speed 1, `rho = 1`,
 //! `mu = 1/Re`, marched to steady state.
 
-use fv_gas::{Boundaries, Exchange, GasError, GasSettings, GasSolver, Grid, PressureForm, Top};
+use fv_gas::{
+    Boundaries, DensityModel, Exchange, GasError, GasSettings, GasSolver, Grid, PressureForm, Top,
+};
 
 /// Ghia et al. (1982) Table I: `u` on the vertical centreline, `(y, u)`, for Re = 100
 /// and Re = 1000.
@@ -74,7 +76,7 @@ fn interpolate(profile: &[(f64, f64)], x: f64) -> f64 {
 pub fn run(re: f64, n: usize) -> Result<CavityResult, GasError> {
     let grid = Grid::planar(n, n, 1.0, 1.0, 1.0)?;
     let settings = GasSettings {
-        rho: 1.0,
+        density: DensityModel::Constant { rho: 1.0 },
         mu: 1.0 / re,
         gravity: [0.0; 3],
         pressure_form: PressureForm::Gradient,
