@@ -68,7 +68,7 @@ pub use averages::{FieldAverages, FieldMeans};
 pub use coupling::{CouplingError, CouplingSettings, Formulation, Interpolation, PorosityScheme};
 pub use dem_contact::{ContactLaw, DemError, Dimension, Integrator, Par, Particles, World};
 pub use drag_correlations::DragModel;
-pub use fv_gas::{Convection, GasError, GasSolver, Grid, Inlet, PressureForm};
+pub use fv_gas::{Convection, DensityModel, GasError, GasSolver, Grid, Inlet, PressureForm};
 pub use inlet::{
     InletSpec, InletVelocity, Schedule, ScheduleInterpolation, SchedulePoint, VelocityProfile,
 };
@@ -76,8 +76,8 @@ pub use layout::CHECKPOINT;
 pub use overrides::Overrides;
 pub use run::{PackedBed, bed_from_file, prepared_bed, resume_run, run_scene};
 pub use scene::{
-    BedSpec, DEFAULT_GRAVITY, DemSpec, GasSpec, GridSpec, OutputSpec, PRESETS, ParticleSpec,
-    PreparationSpec, Probe, SCENE_FORMAT, Scene, SceneError, TimeSpec,
+    BedSpec, DEFAULT_GRAVITY, DemSpec, GasDensityModel, GasSpec, GridSpec, OutputSpec, PRESETS,
+    ParticleSpec, PreparationSpec, Probe, SCENE_FORMAT, Scene, SceneError, TimeSpec,
 };
 pub use sim::{Diagnostics, PreparedBed, SimState, Simulation, in_id_order, prepare};
 pub use validate::{MAX_CELLS, MAX_INLET_VELOCITY, MAX_INLETS, MAX_PARTICLES, MAX_SCHEDULE_POINTS};

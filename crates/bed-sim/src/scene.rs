@@ -174,7 +174,9 @@ pub struct GridSpec {
 pub struct GasSpec {
     /// Temperature (K).
     pub temperature: f64,
-    /// Absolute pressure at the outlet (Pa): with the temperature, gives the density.
+    /// Absolute pressure at the outlet (Pa): with the temperature, gives the density
+    /// (the constant one, or the ideal gas's reference: gauge pressures are relative to
+    /// it).
     pub outlet_pressure: f64,
     /// Molar mass (kg/mol).
     pub molar_mass: f64,
@@ -188,6 +190,24 @@ pub struct GasSpec {
     /// formulation unless given).
     #[serde(default)]
     pub pressure_form: Option<PressureForm>,
+    /// The gas density: constant (the default) or the ideal gas law per cell.
+    #[serde(default)]
+    pub density_model: GasDensityModel,
+}
+
+/// How the scene's gas density follows from its temperature, molar mass and pressure
+/// (`gas.density_model`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GasDensityModel {
+    /// One density everywhere, the ideal gas law's at the outlet pressure: an
+    /// incompressible gas ([`fv_gas::DensityModel::Constant`]).
+    #[default]
+    Constant,
+    /// The ideal gas law per cell at the absolute pressure `outlet_pressure + p` (`p`
+    /// the gauge pressure), with continuity of mass: a compressible, isothermal gas
+    /// ([`fv_gas::DensityModel::IdealGas`]).
+    IdealGas,
 }
 
 /// The particles: a lattice of `nx × ny` equal spheres (seed §3.1).
@@ -313,6 +333,7 @@ impl Default for Scene {
                 correctors: 2,
                 convection: Convection::VanLeer,
                 pressure_form: None,
+                density_model: GasDensityModel::Constant,
             },
             inlets: vec![InletSpec::constant(0.07, 0.08, 48.0)],
             particles: ParticleSpec::from_lattice(&dem_contact::bed::Lattice::seed_bed()),
@@ -486,6 +507,23 @@ impl Scene {
             density: ps.density,
             jitter: ps.jitter,
             seed: ps.seed,
+        }
+    }
+
+    /// The gas solver's density model of `gas.density_model`: the constant
+    /// [`Scene::gas_density`], or the ideal gas with gauge pressures relative to
+    /// `gas.outlet_pressure`.
+    #[must_use]
+    pub fn gas_density_model(&self) -> fv_gas::DensityModel {
+        match self.gas.density_model {
+            GasDensityModel::Constant => fv_gas::DensityModel::Constant {
+                rho: self.gas_density(),
+            },
+            GasDensityModel::IdealGas => fv_gas::DensityModel::IdealGas {
+                p_ref: self.gas.outlet_pressure,
+                temperature: self.gas.temperature,
+                molar_mass: self.gas.molar_mass,
+            },
         }
     }
 

@@ -246,9 +246,7 @@ impl Simulation {
                 Formulation::PressureGradient => PressureForm::PorosityWeighted,
             });
         let settings = GasSettings {
-            density: fv_gas::DensityModel::Constant {
-                rho: scene.gas_density(),
-            },
+            density: scene.gas_density_model(),
             mu: scene.gas.viscosity,
             gravity: scene.gravity,
             pressure_form,
