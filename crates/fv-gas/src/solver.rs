@@ -50,7 +50,8 @@ pub struct StepReport {
 }
 
 /// Everything of a [`GasSolver`] that carries from one step to the next — face
-/// velocities, pressure (the predictor's first guess), porosity, step count — so that
+/// velocities, pressure (the predictor's first guess, and for the ideal gas the cell
+/// densities `psi (p_ref + p)`, recomputed from it), porosity, step count — so that
 /// [`GasSolver::restore`] on a solver built with the same grid, settings and boundaries
 /// continues bit for bit (checkpoint and restart; the pressure factorisation is redone
 /// from the same coefficients, which gives the same factor). Serialisable with the
