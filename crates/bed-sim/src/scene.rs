@@ -218,8 +218,12 @@ pub struct ParticleSpec {
     pub nx: usize,
     /// Rows of the start lattice.
     pub ny: usize,
-    /// Lattice spacing (m).
+    /// Lattice spacing (m): along x, and along y unless `spacing_y` is given.
     pub spacing: f64,
+    /// Row spacing along y (m), where it differs from `spacing` (unset: `spacing`).
+    /// `spacing_y = bed.height / ny` fills the container as the seed's lattice does.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing_y: Option<f64>,
     /// Diameter (m).
     pub diameter: f64,
     /// Density (kg/m³).
@@ -239,6 +243,7 @@ impl ParticleSpec {
             nx: l.nx,
             ny: l.ny,
             spacing: l.spacing,
+            spacing_y: l.spacing_y,
             diameter: 2.0 * l.radius,
             density: l.density,
             jitter: l.jitter,
@@ -336,7 +341,15 @@ impl Default for Scene {
                 density_model: GasDensityModel::Constant,
             },
             inlets: vec![InletSpec::constant(0.07, 0.08, 48.0)],
-            particles: ParticleSpec::from_lattice(&dem_contact::bed::Lattice::seed_bed()),
+            particles: ParticleSpec {
+                // The seed's lattice fills the container (§3.1, "throughout the
+                // calculation domain"): 80 rows over its 0.9 m. Its spheres fall from
+                // up to 0.9 m and pack to the seed's 0.23 m at porosity 0.42
+                // (docs/validation.md); rows at the columns' 5 mm (unset) fill 0.4 m
+                // and pack looser, 0.245 m at 0.45.
+                spacing_y: Some(0.9 / 80.0),
+                ..ParticleSpec::from_lattice(&dem_contact::bed::Lattice::seed_bed())
+            },
             contact: ContactLaw::seed(),
             dem: DemSpec {
                 dimension: Dimension::Planar,
@@ -502,6 +515,7 @@ impl Scene {
             nx: ps.nx,
             ny: ps.ny,
             spacing: ps.spacing,
+            spacing_y: ps.spacing_y,
             z: 0.5 * self.bed.thickness,
             radius: 0.5 * ps.diameter,
             density: ps.density,
