@@ -77,7 +77,7 @@ pub use fill::{
     DEFAULT_MAX_ATTEMPTS, InitialFill, InsertSpec, RANDOM_FILL_LIMIT_3D, RANDOM_FILL_LIMIT_PLANAR,
     Region,
 };
-pub use fv_gas::{Convection, GasError, GasSolver, Grid, Inlet, PressureForm};
+pub use fv_gas::{Convection, DensityModel, GasError, GasSolver, Grid, Inlet, PressureForm};
 pub use inlet::{
     InletSpec, InletVelocity, Schedule, ScheduleInterpolation, SchedulePoint, VelocityProfile,
 };
@@ -85,8 +85,8 @@ pub use layout::CHECKPOINT;
 pub use overrides::Overrides;
 pub use run::{PackedBed, bed_from_file, prepared_bed, resume_run, run_scene};
 pub use scene::{
-    BedSpec, DEFAULT_GRAVITY, DemSpec, GasSpec, GridSpec, OutputSpec, PRESETS, ParticleSpec,
-    PreparationSpec, Probe, SCENE_FORMAT, Scene, SceneError, TimeSpec,
+    BedSpec, DEFAULT_GRAVITY, DemSpec, GasDensityModel, GasSpec, GridSpec, OutputSpec, PRESETS,
+    ParticleSpec, PreparationSpec, Probe, SCENE_FORMAT, Scene, SceneError, TimeSpec,
 };
 pub use sim::{Diagnostics, PhaseSeconds, PreparedBed, SimState, Simulation, in_id_order, prepare};
 pub use species::{SizeClass, SizeDistribution, Species, SpeciesSpec};

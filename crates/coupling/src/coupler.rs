@@ -212,7 +212,8 @@ impl Coupler {
     }
 
     /// `K_i`, the gas velocity and the porosity at every particle (eq. 8's
-    /// coefficient), for gas density `rho` and viscosity `mu`, from the cell porosity
+    /// coefficient), for the gas density of the particle's cell
+    /// ([`GasSolver::density`]) and the gas viscosity `mu`, from the cell porosity
     /// `eps` (one per gas cell); `out` is resized to the particles. Every correlation
     /// takes the particle's own diameter `2 r_i` as `d_p` (its `Re_p` and `beta`), also
     /// in a polydisperse bed. In the
@@ -291,9 +292,12 @@ impl Coupler {
         u_g: &mut [[f64; 3]],
         e: &mut [f64],
     ) {
-        let (rho, mu) = (gas.settings().rho, gas.settings().mu);
+        let (density, mu) = (gas.density(), gas.settings().mu);
         for j in 0..k.len() {
             let i = start + j;
+            // The gas density of the particle's cell (the same everywhere when it is
+            // constant).
+            let rho = density[st.cell[i]];
             let ug = self.gas_velocity_of(st, i);
             let eps_g = self
                 .porosity_of(st, eps, i)
