@@ -22,10 +22,22 @@ fn small_bed(nx: usize, ny: usize, jet: f64, t_end: f64) -> Scene {
     s.grid.ny = 15;
     s.particles.nx = nx;
     s.particles.ny = ny;
+    // Rows at the columns' spacing, from the floor up.
+    s.particles.spacing_y = None;
     s.inlets = vec![InletSpec::constant(0.025, 0.035, jet)];
     s.time.t_end = t_end;
     s.time.t_startup = 0.0;
     s
+}
+
+/// The diameter (m) of the one species of `s`.
+fn seed_diameter(s: &Scene) -> f64 {
+    s.particles.diameter.expect("one species")
+}
+
+/// The density (kg/m³) of the one species of `s`.
+fn seed_density(s: &Scene) -> f64 {
+    s.particles.density.expect("one species")
 }
 
 /// A single column of gas cells (`ny` cells of `cell` m, one across the width) around
@@ -40,6 +52,7 @@ fn column(ny: usize, cell: f64, y: f64, mu: f64, u_in: f64, t_end: f64) -> (Scen
     s.gas.viscosity = mu;
     s.particles.nx = 1;
     s.particles.ny = 1;
+    s.particles.spacing_y = None;
     s.inlets = if u_in > 0.0 {
         vec![InletSpec::constant(0.0, cell, u_in)]
     } else {
@@ -48,13 +61,9 @@ fn column(ny: usize, cell: f64, y: f64, mu: f64, u_in: f64, t_end: f64) -> (Scen
     s.time.t_end = t_end;
     s.time.t_startup = 0.0;
     let mut p = Particles::default();
-    let r = 0.5 * s.particles.diameter;
-    p.push(
-        [0.5 * cell, y, 0.5 * s.bed.thickness],
-        r,
-        s.particles.density,
-    )
-    .expect("a particle");
+    let r = 0.5 * seed_diameter(&s);
+    p.push([0.5 * cell, y, 0.5 * s.bed.thickness], r, seed_density(&s))
+        .expect("a particle");
     (s, p)
 }
 
@@ -106,7 +115,7 @@ fn stiff_springs_of_1e8_n_per_m_run_with_the_derived_dem_step() {
     let mut scene = small_bed(12, 6, 48.0, 0.005);
     scene.contact = ContactLaw::Linear(LinearSpringDashpot::new(1e8, 0.9, 0.3));
     // Touching rows from the floor up: contacts from the first step.
-    scene.particles.spacing = scene.particles.diameter;
+    scene.particles.spacing = seed_diameter(&scene);
     scene.particles.jitter = 0.0;
     let s = run_finite(&scene, lattice(&scene), |_, _| {}).expect("the run");
     let l = ledger(&s);
@@ -154,7 +163,7 @@ fn the_dem_step_limit_refuses_fewer_than_5_steps_per_collision_and_runs_at_5() {
     // At the limit: one DEM step per fluid step, 0.995 t_c / 5, and a packed bed
     // under a jet stays finite.
     scene.dem.steps_per_collision = 5.0;
-    scene.particles.spacing = scene.particles.diameter;
+    scene.particles.spacing = seed_diameter(&scene);
     scene.particles.jitter = 0.0;
     sim = Simulation::try_new(&scene, lattice(&scene), Par::Seq).unwrap();
     assert_eq!(sim.substeps(), 1);
@@ -224,8 +233,9 @@ fn fine_dense_bed(mu: f64, t_end: f64) -> Scene {
     s.grid.nx = 5;
     s.grid.ny = 10;
     s.gas.viscosity = mu;
-    s.particles.diameter = d;
+    s.particles.diameter = Some(d);
     s.particles.spacing = d;
+    s.particles.spacing_y = None;
     s.particles.jitter = 0.0;
     s.particles.nx = 10;
     s.particles.ny = 10;
@@ -271,17 +281,11 @@ fn very_large_drag_is_refused_beyond_the_relaxation_limit_and_runs_just_below_it
 /// The slip (m/s) at which the drag of `scene`'s model on its particle at porosity
 /// `eps` carries the particle's weight: `K_p(eps, s) s = m_p g` (bisection).
 fn balance_slip(scene: &Scene, eps: f64) -> f64 {
-    let p = &scene.particles;
-    let weight = p.density * std::f64::consts::PI / 6.0 * p.diameter.powi(3) * 9.81;
+    let (d_p, rho_p) = (seed_diameter(scene), seed_density(scene));
+    let weight = rho_p * std::f64::consts::PI / 6.0 * d_p.powi(3) * 9.81;
     let force = |slip: f64| {
-        let s = DragState::try_new(
-            eps,
-            slip,
-            p.diameter,
-            scene.gas_density(),
-            scene.gas.viscosity,
-        )
-        .unwrap();
+        let s =
+            DragState::try_new(eps, slip, d_p, scene.gas_density(), scene.gas.viscosity).unwrap();
         scene.coupling.drag.force_coefficient(&s) * slip
     };
     let (mut lo, mut hi) = (0.0, 100.0);
@@ -298,7 +302,7 @@ fn balance_slip(scene: &Scene, eps: f64) -> f64 {
 
 /// The particle's volume over its cell's in a [`column`] of `cell` m cells.
 fn volume_fraction(scene: &Scene, cell: f64) -> f64 {
-    let d = scene.particles.diameter;
+    let d = seed_diameter(scene);
     std::f64::consts::PI / 6.0 * d.powi(3) / (cell * cell * scene.bed.thickness)
 }
 
@@ -318,7 +322,7 @@ fn a_single_particle_falls_freely_in_an_empty_domain() {
         let s = DragState::try_new(
             1.0 - phi,
             slip,
-            scene.particles.diameter,
+            seed_diameter(&scene),
             scene.gas_density(),
             scene.gas.viscosity,
         )
