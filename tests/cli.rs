@@ -201,10 +201,12 @@ fn run_writes_every_output_and_report_reads_it() {
     // 401 samples (every 10 steps from step 1000 at 0.01 s to 5000) of 300 particles.
     assert_eq!(n_p.iter().sum::<f64>(), 401.0 * 300.0);
     let fastest = (0..90).max_by(|&a, &b| u_g[3 * a + 1].total_cmp(&u_g[3 * b + 1]));
-    assert_eq!(
-        fastest.map(|c| c % 6),
-        Some(2),
-        "the jet's column (x 0.025-0.035 m)"
+    // The inlet (x 0.025-0.035 m) covers the bottom faces centred at 0.025 and 0.035 m:
+    // the two columns 2 and 3 carry the jet, equally fast to a fraction of a per cent.
+    assert!(
+        matches!(fastest.map(|c| c % 6), Some(2 | 3)),
+        "the fastest mean gas is in column {:?}, not one of the jet's (2, 3)",
+        fastest.map(|c| c % 6)
     );
     for c in 0..90 {
         assert_eq!(u_p[3 * c].is_nan(), n_p[c] == 0.0, "cell {c}");
