@@ -459,3 +459,28 @@ fn the_binary_mixture_example_reads_and_validates() {
     let fill = s.initial_fill().unwrap();
     assert_eq!(fill.particles.len(), 1200);
 }
+
+#[test]
+fn the_binary_density_example_reads_and_fills_half_of_each() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/binary_density.toml"
+    ))
+    .unwrap();
+    let s = Scene::from_toml(&text).unwrap();
+    let species = s.species().unwrap();
+    let names: Vec<&str> = species.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names, ["glass", "light"]);
+    let fill = s.initial_fill().unwrap();
+    assert_eq!(fill.particles.len(), 1200);
+    let glass = fill.species.iter().filter(|&&k| k == 0).count();
+    assert_eq!(glass, 600, "equal numbers by number_fraction");
+    for i in 0..fill.particles.len() {
+        let rho = species[fill.species[i]].density;
+        let m = rho * std::f64::consts::PI / 6.0 * 0.004f64.powi(3);
+        assert!(
+            (fill.particles.mass[i] - m).abs() <= 1e-12 * m,
+            "particle {i}"
+        );
+    }
+}
