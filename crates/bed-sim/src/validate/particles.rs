@@ -97,17 +97,16 @@ impl Scene {
             format!("at most {MAX_PARTICLES} particles in all"),
         )?;
         let d_max = largest(species);
-        require(
-            p.spacing >= d_max,
-            "particles.spacing",
-            p.spacing,
-            format!(">= the diameter {d_max} m, so that the start lattice has no overlaps"),
-        )?;
-        if let Some(dy) = p.spacing_y {
+        let spacings = [
+            ("particles.spacing", Some(p.spacing)),
+            ("particles.spacing_y", p.spacing_y),
+        ];
+        for (key, spacing) in spacings {
+            let Some(s) = spacing else { continue };
             require(
-                dy >= d_max && dy.is_finite(),
-                "particles.spacing_y",
-                dy,
+                s >= d_max && s.is_finite(),
+                key,
+                s,
                 format!(">= the diameter {d_max} m, so that the start lattice has no overlaps"),
             )?;
         }
