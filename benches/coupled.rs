@@ -8,7 +8,11 @@
 //! - `coupling_pass`: the five coupling calls of a fluid step (porosity, the particle
 //!   fluid state, the exchange, the particle fluid state again and the forces) on one
 //!   thread, the positions alternating between two states a fluid step apart so that
-//!   the stencils are rebuilt once per iteration, as in a step.
+//!   the stencils are rebuilt once per iteration, as in a step;
+//! - `dem_only`: a scene without gas (`gas.enabled = false`, no inlet) from the same
+//!   packed bed, one `Simulation::step` against the bare `dem_contact::World` of the
+//!   same settings advanced by the same sub-steps: what a scene without gas pays on
+//!   top of the DEM.
 //!
 //! ```text
 //! cargo bench --bench coupled
@@ -16,6 +20,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use fluidbed::coupling::{Coupler, Exchange, ParticleFluid, Stencils};
+use fluidbed::dem::{Wall, World, WorldSettings};
 use fluidbed::sim::{Par, Scene, SimState, Simulation, prepare};
 
 /// The seed's scene and its state after 0.05 s of fluidization from the prepared bed.
@@ -51,7 +56,7 @@ fn bench(c: &mut Criterion) {
     let before = sim.world().particles().clone();
     sim.step().expect("the step runs");
     let after = sim.world().particles().clone();
-    let gas = sim.gas();
+    let gas = sim.gas().expect("a scene with gas");
     let coupler = Coupler::try_new(*gas.grid(), scene.coupling).expect("the coupler");
     let (mut st, mut pf, mut ex) = (
         Stencils::new(),
@@ -88,5 +93,35 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The seed's packed bed without gas: its `Simulation::step` against the bare world.
+fn bench_dem_only(c: &mut Criterion) {
+    let mut scene = Scene::default();
+    scene.gas.enabled = false;
+    scene.inlets.clear();
+    let bed = prepare(&scene, Par::Rayon).expect("the seed's bed prepares");
+    let mut sim = Simulation::try_new(&scene, bed.particles.clone(), Par::Seq).expect("the scene");
+    let n = sim.substeps() as u64;
+    let mut settings = WorldSettings::new(scene.contact, scene.dem.dimension)
+        .with_integrator(scene.dem.integrator)
+        .with_gravity(scene.gravity);
+    settings.skin_fraction = scene.dem.skin_fraction;
+    let b = scene.bed;
+    let walls = Wall::boxed([0.0; 3], [b.width, b.height, b.thickness]);
+    let mut world = World::try_new(bed.particles, walls, settings).expect("the world");
+    world
+        .set_dt(scene.time.fluid_dt / n as f64)
+        .expect("the step");
+    let mut g = c.benchmark_group("dem_only");
+    g.sample_size(30);
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("simulation_step", |b| {
+        b.iter(|| sim.step().expect("the step runs"));
+    });
+    g.bench_function("world_advance", |b| {
+        b.iter(|| world.advance(n, Par::Seq).expect("the step runs"));
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_dem_only);
 criterion_main!(benches);

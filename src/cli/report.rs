@@ -141,8 +141,25 @@ pub fn report(a: ReportArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Whether the run in `dir` is of a scene without gas (by its `scene.toml`).
+fn gas_free(dir: &Path) -> bool {
+    std::fs::read_to_string(dir.join(bed_sim::layout::SCENE))
+        .ok()
+        .and_then(|t| bed_sim::Scene::from_toml(&t).ok())
+        .is_some_and(|s| !s.gas.enabled)
+}
+
 fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
     let path = a.dir.join(bed_sim::layout::PRESSURE_DROP);
+    if !path.exists() && gas_free(a.dir) {
+        return Err(CliError::BadOption {
+            option: "DIR",
+            message: format!(
+                "{} is a run without gas (gas.enabled = false): it has no pressure drop to report; its particles are in particles.pvd and final_particles.csv, the bed height and kinetic energy in diagnostics.csv",
+                a.dir.display()
+            ),
+        });
+    }
     let mut series = bed_sim::io::read_pressure_drop(&path).map_err(CliError::Sim)?;
     let t_startup = a.t_startup.or_else(|| run_t_startup(a.dir)).unwrap_or(0.0);
     clip_series(&mut series, t_startup, a.t_end)?;

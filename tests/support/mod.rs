@@ -37,7 +37,12 @@ pub fn stderr(o: &Output) -> String {
 pub fn run_tiny(dir: &Path, out: &Path, extra: &[&str]) {
     let scene = dir.join("tiny.toml");
     std::fs::write(&scene, tiny_scene()).unwrap();
-    let beds = dir.join("beds");
+    let o = run_file(&scene, out, &dir.join("beds"), extra);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// `fluidbed run SCENE --out OUT --beds BEDS --quiet` with extra arguments.
+pub fn run_file(scene: &Path, out: &Path, beds: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
         "run",
         scene.to_str().unwrap(),
@@ -48,8 +53,7 @@ pub fn run_tiny(dir: &Path, out: &Path, extra: &[&str]) {
         "--quiet",
     ];
     args.extend_from_slice(extra);
-    let o = fluidbed(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
+    fluidbed(&args)
 }
 
 /// Whether `path` holds a PNG image of some size.

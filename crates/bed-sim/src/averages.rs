@@ -54,8 +54,10 @@ impl FieldAverages {
 
     /// Adds the current state of `sim` as one sample.
     pub fn add(&mut self, sim: &Simulation) {
-        let gas = sim.gas();
-        for (c, e) in sim.porosity().iter().enumerate() {
+        let (Some(gas), Some(eps)) = (sim.gas(), sim.porosity()) else {
+            return;
+        };
+        for (c, e) in eps.iter().enumerate() {
             self.eps_g[c] += e;
             add3(&mut self.u_g[c], gas.cell_velocity(c));
         }

@@ -117,7 +117,11 @@ impl Tally {
         let dt = sim.scene().time.fluid_dt;
         self.gas_courant_max = self.gas_courant_max.max(d.gas_courant);
         self.gas_substeps_max = self.gas_substeps_max.max(d.gas_substeps);
-        let g = sim.gas().grid();
+        // The rest measures the coupling to the gas grid: nothing without gas.
+        let (Some(gas), Some(eps)) = (sim.gas(), sim.porosity()) else {
+            return;
+        };
+        let g = gas.grid();
         let h = (0..g.dims).map(|k| g.h[k]).fold(f64::INFINITY, f64::min);
         let p = sim.world().particles();
         let speed2 = p
@@ -147,7 +151,6 @@ impl Tally {
             d.t,
         );
         let eps_min = sim.scene().coupling.eps_min;
-        let eps = sim.porosity();
         let floor = eps.iter().filter(|&&e| e <= eps_min).count() as f64 / eps.len() as f64;
         self.porosity_floor_fraction_max = self.porosity_floor_fraction_max.max(floor);
         note(
@@ -217,12 +220,13 @@ pub struct WallLedger {
 /// Which parts of the model the run used.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ActiveParts {
-    /// The gas was solved (every scene has gas; it is solved every fluid step).
+    /// The gas was solved, every fluid step (`gas.enabled`; without gas nothing of
+    /// the gas or the coupling is computed).
     pub gas: bool,
     /// `time.adaptive_gas_dt`: a gas step over its Courant limit was cut into sub-steps.
     pub gas_substepping: bool,
-    /// The drag correlation.
-    pub drag_model: DragModel,
+    /// The drag correlation (`None` without gas).
+    pub drag_model: Option<DragModel>,
     /// The DEM computed the tangential spring, slider and history: friction μ > 0, or a
     /// 3D bed (see `dem_contact::ContactTerms`). With μ = 0 in planar mode the Coulomb
     /// slider holds the tangential force at zero and the kernels leave it out.
@@ -291,12 +295,20 @@ pub struct Ledger {
 fn outputs_written(scene: &Scene, averaged: bool) -> Vec<String> {
     use crate::layout::*;
     let o = &scene.output;
-    let mut files = vec![SCENE, PRESSURE_DROP, DIAGNOSTICS];
+    let gas = scene.gas.enabled;
+    let mut files = vec![SCENE];
+    if gas {
+        files.push(PRESSURE_DROP);
+    }
+    files.push(DIAGNOSTICS);
     if !o.probes.is_empty() {
         files.push(PROBES);
     }
     if o.vtk_every > 0.0 {
-        files.extend([VTK_DIR, PARTICLES_PVD, GAS_PVD]);
+        files.extend([VTK_DIR, PARTICLES_PVD]);
+        if gas {
+            files.push(GAS_PVD);
+        }
     }
     files.extend([CHECKPOINT, FINAL_PARTICLES]);
     if averaged {
@@ -361,9 +373,9 @@ impl Ledger {
             porosity_floor: scene.coupling.eps_min,
             porosity_floor_fraction_max: tally.porosity_floor_fraction_max,
             active: ActiveParts {
-                gas: true,
-                gas_substepping: scene.time.adaptive_gas_dt,
-                drag_model: scene.coupling.drag,
+                gas: scene.gas.enabled,
+                gas_substepping: scene.gas.enabled && scene.time.adaptive_gas_dt,
+                drag_model: scene.gas.enabled.then_some(scene.coupling.drag),
                 tangential_history: terms.tangential,
                 dashpot: terms.dashpot,
                 dimension: scene.dem.dimension,

@@ -12,6 +12,7 @@ use crate::ledger::{Ledger, RunRecord, Tally};
 use crate::vtk::{write_gas_vti, write_particles_vtp, write_pvd};
 use crate::{Diagnostics, Scene, SimError, Simulation, in_id_order};
 use dem_contact::{Par, Particles};
+use fv_gas::GasSolver;
 use std::path::Path;
 use std::time::Instant;
 
@@ -28,7 +29,8 @@ pub struct PackedBed {
 }
 
 struct Logs {
-    dp: CsvLog,
+    /// `pressure_drop.csv`, when the scene has gas.
+    dp: Option<CsvLog>,
     diag: CsvLog,
     /// `probes.csv`, when the scene has probes.
     probes: Option<CsvLog>,
@@ -36,15 +38,15 @@ struct Logs {
 
 impl Logs {
     fn flush(&mut self) -> Result<(), SimError> {
-        self.dp.flush()?;
+        self.dp.as_mut().map_or(Ok(()), CsvLog::flush)?;
         self.diag.flush()?;
         self.probes.as_mut().map_or(Ok(()), CsvLog::flush)
     }
 
-    /// Bytes written of each log (0 for no probes).
+    /// Bytes written of each log (0 for one not written: no gas, no probes).
     fn lengths(&self) -> [u64; 3] {
         [
-            self.dp.written(),
+            self.dp.as_ref().map_or(0, CsvLog::written),
             self.diag.written(),
             self.probes.as_ref().map_or(0, CsvLog::written),
         ]
@@ -113,7 +115,7 @@ pub fn run_scene(
         gas_snapshots: Vec::new(),
         initial_height,
         bed_source: source,
-        averages: FieldAverages::new(sim.gas().grid().cells()),
+        averages: FieldAverages::new(sim.gas().map_or(0, |g| g.grid().cells())),
         ledger: Tally::default(),
     };
     let logs = match out {
@@ -128,8 +130,13 @@ pub fn run_scene(
                     &probe_header(scene),
                 )?)
             };
+            let dp = if scene.gas.enabled {
+                Some(CsvLog::create(&dir.join(PRESSURE_DROP), DP_HEADER)?)
+            } else {
+                None
+            };
             let mut logs = Logs {
-                dp: CsvLog::create(&dir.join(PRESSURE_DROP), DP_HEADER)?,
+                dp,
                 diag: CsvLog::create(&dir.join(DIAGNOSTICS), DIAG_HEADER)?,
                 probes,
             };
@@ -174,17 +181,21 @@ pub fn resume_run(
     let steps = body.sim.steps();
     let fmt = time_decimals(scene.time.fluid_dt);
     let dp_path = dir.join(PRESSURE_DROP);
-    let dp = check_csv_prefix(
-        &dp_path,
-        body.progress.csv_len[0],
-        steps,
-        t_ck,
-        fmt,
-        DP_HEADER,
-    )?
-    .into_iter()
-    .map(|row| row[1])
-    .collect();
+    let dp = if scene.gas.enabled {
+        check_csv_prefix(
+            &dp_path,
+            body.progress.csv_len[0],
+            steps,
+            t_ck,
+            fmt,
+            DP_HEADER,
+        )?
+        .into_iter()
+        .map(|row| row[1])
+        .collect()
+    } else {
+        Vec::new()
+    };
     let diag_rows = steps / scene.output.diagnostics_every;
     let t_diag = (diag_rows * scene.output.diagnostics_every) as f64 * scene.time.fluid_dt;
     let diag_path = dir.join(DIAGNOSTICS);
@@ -218,8 +229,13 @@ pub fn resume_run(
     } else {
         Some(CsvLog::resume(&probes_path, body.progress.csv_len[2])?)
     };
+    let dp_log = if scene.gas.enabled {
+        Some(CsvLog::resume(&dp_path, body.progress.csv_len[0])?)
+    } else {
+        None
+    };
     let logs = Logs {
-        dp: CsvLog::resume(&dp_path, body.progress.csv_len[0])?,
+        dp: dp_log,
         diag: CsvLog::resume(&diag_path, body.progress.csv_len[1])?,
         probes,
     };
@@ -328,10 +344,13 @@ fn snapshot(dir: &Path, sim: &Simulation, prog: &mut Progress) -> Result<(), Sim
         &prog.initial_height,
         sim.scene().output.vtk_format,
     )?;
-    write_gas_vti(&dir.join(&gf), sim.gas(), sim.scene().output.vtk_format)?;
     prog.particle_snapshots.push((sim.time(), pf));
-    prog.gas_snapshots.push((sim.time(), gf));
     write_pvd(&dir.join(layout::PARTICLES_PVD), &prog.particle_snapshots)?;
+    let Some(gas) = sim.gas() else {
+        return Ok(());
+    };
+    write_gas_vti(&dir.join(&gf), gas, sim.scene().output.vtk_format)?;
+    prog.gas_snapshots.push((sim.time(), gf));
     write_pvd(&dir.join(layout::GAS_PVD), &prog.gas_snapshots)
 }
 
@@ -370,12 +389,13 @@ fn drive(
     let vtk_every = every_steps(scene.output.vtk_every, dt);
     let ck_every = every_steps(scene.output.checkpoint_every, dt);
     let decimals = time_decimals(dt);
-    let probe_cells: Vec<usize> = scene
-        .output
-        .probes
-        .iter()
-        .map(|p| sim.gas().grid().locate(p.point(scene.bed.thickness)))
-        .collect();
+    // Probes are gas cells (a scene without gas has none: validated).
+    let probe_cells: Vec<usize> = match sim.gas() {
+        Some(gas) => (scene.output.probes.iter())
+            .map(|p| gas.grid().locate(p.point(scene.bed.thickness)))
+            .collect(),
+        None => Vec::new(),
+    };
     let wall_start = prog.wall_before;
     let wall = || wall_start + started.elapsed().as_secs_f64();
     let phases_before = prog.ledger.phases;
@@ -394,7 +414,9 @@ fn drive(
                 break;
             }
         };
-        dp.push(d.dp);
+        if scene.gas.enabled {
+            dp.push(d.dp);
+        }
         prog.ledger.observe_step(&sim, &d);
         if k.is_multiple_of(scene.output.diagnostics_every) {
             prog.ledger.observe_overlaps(sim.world(), d.t);
@@ -410,7 +432,9 @@ fn drive(
             prog.h_02 = Some(sim.bed_height() / prog.h0 - 1.0);
         }
         if let (Some(dir), Some(l)) = (out, logs.as_mut()) {
-            l.dp.row(format_args!("{:.decimals$},{}", d.t, d.dp));
+            if let Some(dl) = l.dp.as_mut() {
+                dl.row(format_args!("{:.decimals$},{}", d.t, d.dp));
+            }
             if k.is_multiple_of(scene.output.diagnostics_every) {
                 l.diag.row(format_args!(
                     "{:.decimals$},{},{},{},{:e},{}",
@@ -422,12 +446,12 @@ fn drive(
                     d.particles_outside_grid
                 ));
             }
-            if let Some(pl) = l.probes.as_mut()
+            if let (Some(pl), Some(gas), Some(eps)) = (l.probes.as_mut(), sim.gas(), sim.porosity())
                 && k.is_multiple_of(scene.output.probe_every)
             {
                 pl.row(format_args!(
                     "{}",
-                    probe_row(&sim, &probe_cells, d.t, decimals)
+                    probe_row(gas, eps, &probe_cells, d.t, decimals)
                 ));
             }
             if k.is_multiple_of(scene.output.flush_every) {
@@ -468,9 +492,9 @@ fn drive(
     if let Some(dir) = out {
         let p = sim.world().particles();
         write_particles(&dir.join(layout::FINAL_PARTICLES), &in_id_order(p))?;
-        if let Some(means) = means {
+        if let (Some(means), Some(gas)) = (means, sim.gas()) {
             let format = scene.output.vtk_format;
-            means.write_vti(&dir.join(layout::AVERAGES), sim.gas().grid(), format)?;
+            means.write_vti(&dir.join(layout::AVERAGES), gas.grid(), format)?;
         }
         write_summary(&dir.join(layout::SUMMARY), &summary)?;
     }
@@ -479,14 +503,14 @@ fn drive(
 
 /// One row of `probes.csv`: the time, then per probe its cell's pressure, porosity and
 /// gas velocity (x, y).
-fn probe_row(sim: &Simulation, cells: &[usize], t: f64, decimals: usize) -> String {
+fn probe_row(gas: &GasSolver, eps: &[f64], cells: &[usize], t: f64, decimals: usize) -> String {
     let mut row = format!("{t:.decimals$}");
     for &c in cells {
-        let u = sim.gas().cell_velocity(c);
+        let u = gas.cell_velocity(c);
         row.push_str(&format!(
             ",{},{},{},{}",
-            sim.gas().pressure()[c],
-            sim.porosity()[c],
+            gas.pressure()[c],
+            eps[c],
             u[0],
             u[1]
         ));
@@ -514,10 +538,18 @@ fn summarise(scene: &Scene, sim: &Simulation, prog: &Progress, dp: &[f64], wall:
     let dt = scene.time.fluid_dt;
     let skip = first_row_from(scene.time.t_startup, dt).min(dp.len());
     let window = &dp[skip..];
-    let (dp_mean_pa, dp_std_pa) = mean_std(window);
+    // Without gas there is no pressure: its drop is exactly 0, and flat.
+    let (dp_mean_pa, dp_std_pa) = if scene.gas.enabled {
+        mean_std(window)
+    } else {
+        (0.0, 0.0)
+    };
     let p = sim.world().particles();
     let weight = scene.weight_per_area(p.mass.iter().sum::<f64>());
-    let freq = frequency_estimate(window, dt);
+    let mut freq = frequency_estimate(window, dt);
+    if !scene.gas.enabled {
+        freq.note = "no gas (gas.enabled = false): no pressure drop".into();
+    }
     let freq_acf = crate::analysis::autocorrelation_frequency(window, dt);
     Summary {
         dp_mean_pa,

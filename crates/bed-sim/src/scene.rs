@@ -33,7 +33,9 @@ pub struct Scene {
     /// Gas properties and solver settings.
     pub gas: GasSpec,
     /// Inlets on the bottom wall, each with a constant or scheduled face (`velocity`)
-    /// or superficial (`superficial`) speed (see [`InletSpec`]).
+    /// or superficial (`superficial`) speed (see [`InletSpec`]). None when the scene
+    /// lists none: a closed bottom (the gas at rest, or a scene without gas).
+    #[serde(default)]
     pub inlets: Vec<InletSpec>,
     /// The particles and their start lattice.
     pub particles: ParticleSpec,
@@ -190,6 +192,13 @@ pub struct GridSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GasSpec {
+    /// Whether the scene has gas (default `true`). Without gas (`false`) the particles
+    /// move under contacts and gravity alone, as in a DEM code (LIGGGHTS; MFIX's
+    /// `RO_g0 = 0`): no gas grid is solved, no porosity or drag is computed, and the
+    /// run writes no pressure drop, gas fields or probes. The other gas keys are then
+    /// unused, and the scene may have no inlets or probes.
+    #[serde(default = "yes")]
+    pub enabled: bool,
     /// Temperature (K).
     pub temperature: f64,
     /// Absolute pressure at the outlet (Pa): with the temperature, gives the density
@@ -280,6 +289,10 @@ fn is_zero(n: &usize) -> bool {
 
 fn is_zero_f64(x: &f64) -> bool {
     *x == 0.0
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn one() -> usize {
@@ -394,6 +407,7 @@ impl Default for Scene {
                 nz: 1,
             },
             gas: GasSpec {
+                enabled: true,
                 temperature: 293.0,
                 outlet_pressure: 101_325.0,
                 molar_mass: fv_gas::AIR_MOLAR_MASS,

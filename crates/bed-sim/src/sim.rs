@@ -149,11 +149,9 @@ fn dp_rows(scene: &Scene, g: &Grid) -> (usize, usize) {
     }
 }
 
-/// A coupled CFD–DEM simulation of one scene.
+/// The gas and its coupling to the particles: what a scene with gas adds to the DEM.
 #[derive(Debug)]
-pub struct Simulation {
-    scene: Scene,
-    world: World,
+struct Fluid {
     gas: GasSolver,
     coupler: Coupler,
     /// The particles' coupling stencils, rebuilt once per fluid step (the DEM moves them).
@@ -161,10 +159,27 @@ pub struct Simulation {
     eps: Vec<f64>,
     pf: ParticleFluid,
     ex: Exchange,
-    forces: Vec<[f64; 3]>,
-    substeps: usize,
     /// The cell rows (lower, upper) whose mean pressures `dp` subtracts.
     dp_rows: (usize, usize),
+}
+
+/// What the gas half of a fluid step reports.
+struct GasPhase {
+    report: fv_gas::StepReport,
+    outside: usize,
+}
+
+/// A coupled CFD–DEM simulation of one scene (or a DEM-only one: `gas.enabled =
+/// false`).
+#[derive(Debug)]
+pub struct Simulation {
+    scene: Scene,
+    world: World,
+    /// The gas, in a scene with gas.
+    fluid: Option<Fluid>,
+    /// The drag on each particle, held over the DEM sub-steps (zero without gas).
+    forces: Vec<[f64; 3]>,
+    substeps: usize,
     t: f64,
     steps: u64,
     par: Par,
@@ -177,7 +192,9 @@ pub struct Simulation {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimState {
     world: dem_contact::WorldState,
-    gas: fv_gas::GasState,
+    /// The gas (`None` in a scene without gas).
+    gas: Option<fv_gas::GasState>,
+    /// The cell porosity (empty without gas).
     eps: Vec<f64>,
     forces: Vec<[f64; 3]>,
     t: f64,
@@ -204,8 +221,8 @@ impl Simulation {
     pub fn state(&self) -> SimState {
         SimState {
             world: self.world.state(),
-            gas: self.gas.state(),
-            eps: self.eps.clone(),
+            gas: self.fluid.as_ref().map(|f| f.gas.state()),
+            eps: self.fluid.as_ref().map_or_else(Vec::new, |f| f.eps.clone()),
             forces: self.forces.clone(),
             t: self.t,
             steps: self.steps,
@@ -217,18 +234,26 @@ impl Simulation {
     /// results, bit for bit, as the run the state came from.
     pub fn restore(scene: &Scene, state: SimState, par: Par) -> Result<Self, SimError> {
         let mut sim = Self::try_new(scene, state.world.particles().clone(), par)?;
-        if state.eps.len() != sim.eps.len() || state.forces.len() != sim.forces.len() {
-            return Err(SimError::Io {
-                path: "checkpoint".into(),
-                source: std::io::Error::new(
-                    std::io::ErrorKind::InvalidData,
-                    "the state is of another grid or particle count than the scene",
-                ),
-            });
+        let bad = |why: &str| SimError::Io {
+            path: "checkpoint".into(),
+            source: std::io::Error::new(std::io::ErrorKind::InvalidData, why.to_string()),
+        };
+        let cells = sim.fluid.as_ref().map_or(0, |f| f.eps.len());
+        if state.eps.len() != cells || state.forces.len() != sim.forces.len() {
+            return Err(bad(
+                "the state is of another grid or particle count than the scene",
+            ));
         }
         sim.world.restore(state.world)?;
-        sim.gas.restore(state.gas)?;
-        sim.eps = state.eps;
+        match (sim.fluid.as_mut(), state.gas) {
+            (Some(f), Some(gas)) => {
+                f.gas.restore(gas)?;
+                f.eps = state.eps;
+            }
+            (None, None) => {}
+            (Some(_), None) => return Err(bad("the state has no gas, the scene has")),
+            (None, Some(_)) => return Err(bad("the state has gas, the scene has none")),
+        }
         sim.forces = state.forces;
         sim.t = state.t;
         sim.steps = state.steps;
@@ -273,46 +298,18 @@ impl Simulation {
             // file's key leaves the fluid step out): the run's own, whatever the state's.
             world.set_dt(scene.time.fluid_dt / substeps as f64)?;
         }
-        let grid = scene.gas_grid()?;
-        let pressure_form = scene
-            .gas
-            .pressure_form
-            .unwrap_or(match scene.coupling.formulation {
-                Formulation::Seed => PressureForm::Gradient,
-                Formulation::PressureGradient => PressureForm::PorosityWeighted,
-            });
-        let settings = GasSettings {
-            density: scene.gas_density_model(),
-            mu: scene.gas.viscosity,
-            gravity: scene.gravity,
-            pressure_form,
-            convection: scene.gas.convection,
-            correctors: scene.gas.correctors,
-            ..GasSettings::air()
+        let fluid = if scene.gas.enabled {
+            Some(Fluid::try_new(scene, &world)?)
+        } else {
+            None
         };
-        let bc = Boundaries {
-            inlets: scene.gas_inlets(0.0),
-            top: Top::Outlet { pressure: 0.0 },
-        };
-        let mut gas = GasSolver::try_new(grid, settings, bc)?;
-        let coupler = Coupler::try_new(grid, scene.coupling)?;
-        let mut eps = vec![1.0; grid.cells()];
-        let mut stencils = Stencils::new();
-        coupler.porosity_with(&mut stencils, world.particles(), &mut eps)?;
-        gas.set_porosity(&eps)?;
         let n = world.particles().len();
         let mut sim = Self {
             scene: scene.clone(),
             world,
-            gas,
-            coupler,
-            stencils,
-            eps,
-            pf: ParticleFluid::default(),
-            ex: Exchange::none(grid.cells()),
+            fluid,
             forces: vec![[0.0; 3]; n],
             substeps,
-            dp_rows: dp_rows(scene, &grid),
             t: 0.0,
             steps: 0,
             par,
@@ -323,15 +320,12 @@ impl Simulation {
     }
 
     /// Drag on the particles from the current gas and particle state, held over the
-    /// next DEM sub-steps.
+    /// next DEM sub-steps (none without gas).
     fn update_drag(&mut self) -> Result<(), SimError> {
-        let p = self.world.particles();
-        let st = &mut self.stencils;
-        let par = self.par;
-        self.coupler
-            .particle_fluid_par(st, &self.gas, &self.eps, p, &mut self.pf, par)?;
-        self.coupler
-            .forces_par(st, &self.gas, &self.pf, p, &mut self.forces, par)?;
+        let Some(f) = self.fluid.as_mut() else {
+            return Ok(());
+        };
+        f.drag(self.world.particles(), &mut self.forces, self.par)?;
         self.world
             .external_forces_mut()
             .copy_from_slice(&self.forces);
@@ -339,103 +333,101 @@ impl Simulation {
     }
 
     /// One fluid step: porosity and exchange from the particles, one gas step, the drag
-    /// from the new gas field, then the DEM sub-steps with it held (seed §2.4).
+    /// from the new gas field, then the DEM sub-steps with it held (seed §2.4). Without
+    /// gas, the DEM sub-steps alone.
     pub fn step(&mut self) -> Result<Diagnostics, SimError> {
         let dt = self.scene.time.fluid_dt;
-        self.set_inlets((self.steps + 1) as f64 * dt)
-            .map_err(|e| SimError::at(self.steps, self.t, e))?;
+        let gas = self.gas_phase(dt)?;
+        let dem_started = Instant::now();
+        self.world
+            .advance(self.substeps as u64, self.par)
+            .map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
+        self.check_inside()?;
+        self.clock.dem += dem_started.elapsed();
+        self.steps += 1;
+        // From the step count, not summed, so that a time is the same however reached.
+        self.t = self.steps as f64 * dt;
+        let (mass_residual, gas_substeps, gas_courant, outside) =
+            gas.map_or((0.0, 0, 0.0, 0), |g| {
+                (
+                    g.report.mass_residual,
+                    g.report.substeps,
+                    g.report.courant,
+                    g.outside,
+                )
+            });
+        Ok(Diagnostics {
+            t: self.t,
+            dp: self.pressure_drop(),
+            mass_residual,
+            gas_substeps,
+            gas_courant,
+            particles_outside_grid: outside,
+        })
+    }
+
+    /// The gas half of a fluid step of `dt`: the inlets at the step's end, porosity
+    /// and exchange from the particles, one gas step, and the drag from the new gas
+    /// field, each checked for finite values. `None` without gas.
+    fn gas_phase(&mut self, dt: f64) -> Result<Option<GasPhase>, SimError> {
+        let (steps, t, par) = (self.steps, self.t, self.par);
+        let Some(f) = self.fluid.as_mut() else {
+            return Ok(None);
+        };
+        f.set_inlets(&self.scene, (steps + 1) as f64 * dt)
+            .map_err(|e| SimError::at(steps, t, e))?;
         let started = Instant::now();
-        {
-            let p = self.world.particles();
-            let st = &mut self.stencils;
-            let par = self.par;
-            let coupled = self
-                .coupler
-                .porosity_par(st, p, &mut self.eps, par)
-                .and_then(|_| {
-                    self.coupler
-                        .particle_fluid_par(st, &self.gas, &self.eps, p, &mut self.pf, par)
-                })
-                .and_then(|_| {
-                    self.coupler
-                        .exchange_par(st, &self.gas, &self.pf, p, &mut self.ex, par)
-                });
-            coupled.map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
-        }
-        let outside = self.stencils.outside();
-        if let Some(c) = self.ex.implicit.iter().position(|a| !a.is_finite()) {
+        let outside = f
+            .couple(self.world.particles(), par)
+            .map_err(|e| SimError::at(steps, t, e))?;
+        if let Some(c) = f.ex.implicit.iter().position(|a| !a.is_finite()) {
             return Err(SimError::NonFinite {
-                step: self.steps,
-                t: self.t,
+                step: steps,
+                t,
                 what: format!(
                     "non-finite drag coefficient of gas cell {c} ({:?})",
-                    self.gas.grid().ijk(c)
+                    f.gas.grid().ijk(c)
                 ),
                 cause: "particles packed far denser than a bed (overlapping, from a bed file?) or a gas speed out of range: check the bed file, inlets.velocity, coupling.eps_min and time.fluid_dt",
             });
         }
         let gas_started = Instant::now();
         let report = if self.scene.time.adaptive_gas_dt {
-            self.gas.step_adaptive(dt, &self.eps, &self.ex)
+            f.gas.step_adaptive(dt, &f.eps, &f.ex)
         } else {
-            self.gas.step(dt, &self.eps, &self.ex)
+            f.gas.step(dt, &f.eps, &f.ex)
         };
-        let report = report.map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
+        let report = report.map_err(|e| SimError::at(steps, t, e.into()))?;
         let gas_done = Instant::now();
-        self.update_drag()
-            .map_err(|e| SimError::at(self.steps, self.t, e))?;
-        if let Some(i) = self
+        self.update_drag().map_err(|e| SimError::at(steps, t, e))?;
+        self.check_drag()?;
+        self.clock.coupling += (gas_started - started) + gas_done.elapsed();
+        self.clock.gas += gas_done - gas_started;
+        Ok(Some(GasPhase { report, outside }))
+    }
+
+    /// Refuses a non-finite drag force, naming the particle and what it saw.
+    fn check_drag(&self) -> Result<(), SimError> {
+        let Some(i) = self
             .forces
             .iter()
             .position(|f| !f.iter().all(|x| x.is_finite()))
-        {
-            return Err(SimError::NonFinite {
-                step: self.steps,
-                t: self.t,
-                what: format!(
-                    "non-finite drag force on particle id {} at {:?} (porosity there {}, gas velocity {:?})",
-                    self.world.particles().id[i],
-                    self.world.particles().pos[i],
-                    self.pf.eps[i],
-                    self.pf.u_g[i]
-                ),
-                cause: "a gas velocity or porosity out of range: check the time steps and eps_min",
-            });
-        }
-        let dem_started = Instant::now();
-        self.world
-            .advance(self.substeps as u64, self.par)
-            .map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
-        self.check_inside()?;
-        let dem_done = Instant::now();
-        self.clock.coupling += (gas_started - started) + (dem_started - gas_done);
-        self.clock.gas += gas_done - gas_started;
-        self.clock.dem += dem_done - dem_started;
-        self.steps += 1;
-        // From the step count, not summed, so that a time is the same however reached.
-        self.t = self.steps as f64 * dt;
-        Ok(Diagnostics {
+        else {
+            return Ok(());
+        };
+        let pf = self.fluid.as_ref().map(|f| &f.pf);
+        Err(SimError::NonFinite {
+            step: self.steps,
             t: self.t,
-            dp: self.pressure_drop(),
-            mass_residual: report.mass_residual,
-            gas_substeps: report.substeps,
-            gas_courant: report.courant,
-            particles_outside_grid: outside,
+            what: format!(
+                "non-finite drag force on particle id {} at {:?} (porosity there {:?}, gas velocity {:?})",
+                self.world.particles().id[i],
+                self.world.particles().pos[i],
+                pf.and_then(|pf| pf.eps.get(i)),
+                pf.and_then(|pf| pf.u_g.get(i))
+            ),
+            cause: "a gas velocity or porosity out of range: check the time steps and eps_min",
         })
-    }
-
-    /// Sets each inlet's face velocity to its schedule's value at bed time `t` (the end
-    /// of the coming step, where the implicit gas step sets its boundary values),
-    /// touching only those that change: a constant inlet keeps the bits it was built
-    /// with, and a restored run sets the same values as the run it continues.
-    fn set_inlets(&mut self, t: f64) -> Result<(), SimError> {
-        for k in 0..self.scene.inlets.len() {
-            let v = self.scene.inlet_face_velocity(k, t);
-            if v.to_bits() != self.gas.boundaries().inlets[k].velocity.to_bits() {
-                self.gas.set_inlet_velocity(k, v)?;
-            }
-        }
-        Ok(())
     }
 
     /// Refuses to go on with a particle outside the bed (one the walls could not hold:
@@ -467,20 +459,10 @@ impl Simulation {
     /// Mean gas pressure of the lower cell row of `output.dp_rows` (by default the
     /// bottom row) minus that of the upper one (by default the top row) (Pa). A row is
     /// every cell at its height: across x, and across z on a 3D grid (the mean over the
-    /// bed's cross-section, whose weight the pressure drop carries).
+    /// bed's cross-section, whose weight the pressure drop carries). 0 without gas.
     #[must_use]
     pub fn pressure_drop(&self) -> f64 {
-        let g = self.gas.grid();
-        let p = self.gas.pressure();
-        let [nx, _, nz] = g.n;
-        // Summed x fastest, z outer: on one cell through z the sum of the pseudo-2D
-        // row, in its order.
-        let row = |j: usize| {
-            let cells = (0..nz).flat_map(|k| (0..nx).map(move |i| (i, k)));
-            cells.map(|(i, k)| p[g.cell(i, j, k)]).sum::<f64>() / (nx * nz) as f64
-        };
-        let (lower, upper) = self.dp_rows;
-        row(lower) - row(upper)
+        self.fluid.as_ref().map_or(0.0, Fluid::pressure_drop)
     }
 
     /// Mean of the column tops of the bed (m), as [`crate::bed::measure`].
@@ -526,9 +508,10 @@ impl Simulation {
     /// The drag coefficient `K_i` (N s/m) of each particle, indexed like
     /// [`World::particles`]: the drag `K_i (u_g − v_i)` of the last step's DEM sub-steps
     /// (after [`Simulation::step`]; at construction, the drag of the first step's).
+    /// Empty without gas.
     #[must_use]
     pub fn drag_coefficients(&self) -> &[f64] {
-        &self.pf.k
+        self.fluid.as_ref().map_or(&[], |f| &f.pf.k)
     }
 
     /// The DEM world.
@@ -537,21 +520,120 @@ impl Simulation {
         &self.world
     }
 
-    /// The gas.
+    /// The gas (`None` in a scene without gas).
     #[must_use]
-    pub fn gas(&self) -> &GasSolver {
-        &self.gas
+    pub fn gas(&self) -> Option<&GasSolver> {
+        self.fluid.as_ref().map(|f| &f.gas)
     }
 
-    /// The cell porosity of the last step.
+    /// The cell porosity of the last step (`None` without gas).
     #[must_use]
-    pub fn porosity(&self) -> &[f64] {
-        &self.eps
+    pub fn porosity(&self) -> Option<&[f64]> {
+        self.fluid.as_ref().map(|f| f.eps.as_slice())
     }
 
     /// The scene.
     #[must_use]
     pub fn scene(&self) -> &Scene {
         &self.scene
+    }
+}
+
+impl Fluid {
+    /// The gas at rest around the particles of `world`, its porosity theirs.
+    fn try_new(scene: &Scene, world: &World) -> Result<Self, SimError> {
+        let grid = scene.gas_grid()?;
+        let pressure_form = scene
+            .gas
+            .pressure_form
+            .unwrap_or(match scene.coupling.formulation {
+                Formulation::Seed => PressureForm::Gradient,
+                Formulation::PressureGradient => PressureForm::PorosityWeighted,
+            });
+        let settings = GasSettings {
+            density: scene.gas_density_model(),
+            mu: scene.gas.viscosity,
+            gravity: scene.gravity,
+            pressure_form,
+            convection: scene.gas.convection,
+            correctors: scene.gas.correctors,
+            ..GasSettings::air()
+        };
+        let bc = Boundaries {
+            inlets: scene.gas_inlets(0.0),
+            top: Top::Outlet { pressure: 0.0 },
+        };
+        let mut gas = GasSolver::try_new(grid, settings, bc)?;
+        let coupler = Coupler::try_new(grid, scene.coupling)?;
+        let mut eps = vec![1.0; grid.cells()];
+        let mut stencils = Stencils::new();
+        coupler.porosity_with(&mut stencils, world.particles(), &mut eps)?;
+        gas.set_porosity(&eps)?;
+        Ok(Self {
+            gas,
+            coupler,
+            stencils,
+            eps,
+            pf: ParticleFluid::default(),
+            ex: Exchange::none(grid.cells()),
+            dp_rows: dp_rows(scene, &grid),
+        })
+    }
+
+    /// Sets each inlet's face velocity to its schedule's value at bed time `t` (the end
+    /// of the coming step, where the implicit gas step sets its boundary values),
+    /// touching only those that change: a constant inlet keeps the bits it was built
+    /// with, and a restored run sets the same values as the run it continues.
+    fn set_inlets(&mut self, scene: &Scene, t: f64) -> Result<(), SimError> {
+        for k in 0..scene.inlets.len() {
+            let v = scene.inlet_face_velocity(k, t);
+            if v.to_bits() != self.gas.boundaries().inlets[k].velocity.to_bits() {
+                self.gas.set_inlet_velocity(k, v)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Porosity, the particles' fluid state and the exchange before the gas step;
+    /// returns the particles outside the gas grid's box.
+    fn couple(&mut self, p: &Particles, par: Par) -> Result<usize, SimError> {
+        let st = &mut self.stencils;
+        self.coupler
+            .porosity_par(st, p, &mut self.eps, par)
+            .and_then(|_| {
+                self.coupler
+                    .particle_fluid_par(st, &self.gas, &self.eps, p, &mut self.pf, par)
+            })
+            .and_then(|_| {
+                self.coupler
+                    .exchange_par(st, &self.gas, &self.pf, p, &mut self.ex, par)
+            })
+            .map_err(SimError::from)?;
+        Ok(self.stencils.outside())
+    }
+
+    /// The drag on the particles `p` from the current gas into `forces`.
+    fn drag(&mut self, p: &Particles, forces: &mut [[f64; 3]], par: Par) -> Result<(), SimError> {
+        let st = &mut self.stencils;
+        self.coupler
+            .particle_fluid_par(st, &self.gas, &self.eps, p, &mut self.pf, par)?;
+        self.coupler
+            .forces_par(st, &self.gas, &self.pf, p, forces, par)?;
+        Ok(())
+    }
+
+    /// See [`Simulation::pressure_drop`].
+    fn pressure_drop(&self) -> f64 {
+        let g = self.gas.grid();
+        let p = self.gas.pressure();
+        let [nx, _, nz] = g.n;
+        // Summed x fastest, z outer: on one cell through z the sum of the pseudo-2D
+        // row, in its order.
+        let row = |j: usize| {
+            let cells = (0..nz).flat_map(|k| (0..nx).map(move |i| (i, k)));
+            cells.map(|(i, k)| p[g.cell(i, j, k)]).sum::<f64>() / (nx * nz) as f64
+        };
+        let (lower, upper) = self.dp_rows;
+        row(lower) - row(upper)
     }
 }

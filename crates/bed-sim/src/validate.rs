@@ -175,6 +175,7 @@ impl Scene {
         self.validate_counts()?;
         self.validate_particles()?;
         self.validate_inlets()?;
+        self.validate_gas_free()?;
         self.validate_relaxation()?;
         self.contact.prepare().map_err(|e| SceneError::Range {
             key: contact_key(&self.contact),
@@ -301,6 +302,33 @@ impl Scene {
             }
             None => 0..0,
         }
+    }
+
+    /// A scene without gas (`gas.enabled = false`) has nothing for inlets, probes or a
+    /// pressure drop to act on: they are refused rather than ignored.
+    fn validate_gas_free(&self) -> Result<(), SceneError> {
+        if self.gas.enabled {
+            return Ok(());
+        }
+        let without = "none in a scene without gas (gas.enabled = false)";
+        require(
+            self.inlets.is_empty(),
+            "inlets",
+            format!("{} inlets", self.inlets.len()),
+            without,
+        )?;
+        require(
+            self.output.probes.is_empty(),
+            "output.probes",
+            format!("{} probes", self.output.probes.len()),
+            without,
+        )?;
+        require(
+            self.output.dp_rows.is_none(),
+            "output.dp_rows",
+            format!("{:?}", self.output.dp_rows),
+            without,
+        )
     }
 
     fn validate_inlets(&self) -> Result<(), SceneError> {

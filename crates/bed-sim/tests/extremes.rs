@@ -80,7 +80,7 @@ fn run_finite(
             let finite = p.pos[i].iter().chain(&p.vel[i]).all(|x| x.is_finite());
             assert!(finite, "particle {i} at t = {}", d.t);
         }
-        let g = sim.gas();
+        let g = sim.gas().expect("a scene with gas");
         assert!(g.pressure().iter().all(|x| x.is_finite()), "t = {}", d.t);
         assert!(g.velocity(1).iter().all(|x| x.is_finite()), "t = {}", d.t);
         each(d, sim);
@@ -182,7 +182,7 @@ fn cells_at_the_porosity_floor_run_and_are_counted() {
     scene.coupling.eps_min = 0.7;
     let mut most = 0.0f64;
     let s = run_finite(&scene, lattice(&scene), |_, sim| {
-        let eps = sim.porosity();
+        let eps = sim.porosity().expect("a scene with gas");
         let at = eps.iter().filter(|&&e| e == 0.7).count();
         assert!(eps.iter().all(|e| (0.7..=1.0).contains(e)));
         most = most.max(at as f64 / eps.len() as f64);

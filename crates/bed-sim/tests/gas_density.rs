@@ -78,7 +78,7 @@ fn a_restored_compressible_bed_continues_bit_for_bit() {
     }
     // The jet's pressure raises the density near the bottom above the outlet's.
     let rho_out = s.gas_density();
-    let rho = a.gas().density();
+    let rho = a.gas().expect("a scene with gas").density();
     assert!(rho.iter().all(|r| r.is_finite() && *r > 0.0));
     assert!(rho[0] > rho_out, "bottom cell {} against {rho_out}", rho[0]);
     let bytes = postcard::to_allocvec(&a.state()).unwrap();

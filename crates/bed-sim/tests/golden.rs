@@ -35,9 +35,23 @@ fn coupled_hash(scene: &Scene, t_end: f64, par: Par) -> (u64, u64) {
     }
     let mut hg = 0xcbf2_9ce4_8422_2325u64;
     for d in 0..2 {
-        fnv(&mut hg, sim.gas().velocity(d).iter().copied());
+        fnv(
+            &mut hg,
+            sim.gas()
+                .expect("a scene with gas")
+                .velocity(d)
+                .iter()
+                .copied(),
+        );
     }
-    fnv(&mut hg, sim.gas().pressure().iter().copied());
+    fnv(
+        &mut hg,
+        sim.gas()
+            .expect("a scene with gas")
+            .pressure()
+            .iter()
+            .copied(),
+    );
     (hp, hg)
 }
 

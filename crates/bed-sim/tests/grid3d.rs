@@ -48,14 +48,14 @@ fn a_3d_grid_scene_reads_validates_and_runs_with_finite_values() {
     let back = Scene::from_toml(&text).unwrap();
     assert_eq!(back, s);
     let mut sim = Simulation::try_new(&back, fill(&back), Par::Seq).unwrap();
-    let g = *sim.gas().grid();
+    let g = *sim.gas().expect("a scene with gas").grid();
     assert_eq!((g.n, g.dims), ([3, 15, 3], 3));
     assert_eq!(g.h.map(|h| (h * 1e6).round()), [1e4; 3], "10 mm cubes");
     for _ in 0..20 {
         let d = sim.step().unwrap();
         assert!(d.dp.is_finite() && d.mass_residual < 1e-9, "{d:?}");
     }
-    let gas = sim.gas();
+    let gas = sim.gas().expect("a scene with gas");
     assert!(gas.pressure().iter().all(|p| p.is_finite()));
     for d in 0..3 {
         assert_eq!(gas.velocity(d).len(), g.faces(d));
@@ -76,8 +76,8 @@ fn porosity_on_the_3d_grid_conserves_the_particle_volume() {
     let s = column_3d(1.0);
     let p = fill(&s);
     let sim = Simulation::try_new(&s, p.clone(), Par::Seq).unwrap();
-    let g = sim.gas().grid();
-    let eps = sim.porosity();
+    let g = sim.gas().expect("a scene with gas").grid();
+    let eps = sim.porosity().expect("a scene with gas");
     assert_eq!(eps.len(), 3 * 15 * 3);
     // The 5 mm lattice of 4 mm spheres is 27 % solid: no cell reaches the floor.
     let floor = s.coupling.eps_min;
@@ -133,7 +133,7 @@ fn nz_1_written_explicitly_is_the_scene_without_the_key_bit_for_bit() {
     let mut sa = Simulation::try_new(&a, fill(&a), Par::Seq).unwrap();
     let mut sb = Simulation::try_new(&b, fill(&b), Par::Seq).unwrap();
     assert_eq!(
-        sa.gas().grid().dims,
+        sa.gas().expect("a scene with gas").grid().dims,
         2,
         "one cell through z is the planar grid"
     );
@@ -142,8 +142,14 @@ fn nz_1_written_explicitly_is_the_scene_without_the_key_bit_for_bit() {
         assert_eq!(da.dp.to_bits(), db.dp.to_bits());
     }
     assert_eq!(sa.state(), sb.state());
-    let bits =
-        |s: &Simulation| -> Vec<u64> { s.gas().pressure().iter().map(|p| p.to_bits()).collect() };
+    let bits = |s: &Simulation| -> Vec<u64> {
+        s.gas()
+            .expect("a scene with gas")
+            .pressure()
+            .iter()
+            .map(|p| p.to_bits())
+            .collect()
+    };
     assert_eq!(bits(&sa), bits(&sb));
 }
 
@@ -260,14 +266,17 @@ fn a_gas_snapshot_of_a_3d_grid_is_a_structured_grid_of_nz_layers() {
     let dir = std::env::temp_dir().join(format!("fluidbed-grid3d-vti-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let vti = dir.join("g.vti");
-    write_gas_vti(&vti, sim.gas(), VtkFormat::Ascii).unwrap();
+    write_gas_vti(&vti, sim.gas().expect("a scene with gas"), VtkFormat::Ascii).unwrap();
     let text = std::fs::read_to_string(&vti).unwrap();
     assert!(
         text.contains("WholeExtent=\"0 3 0 15 0 3\"")
             && text.contains("Spacing=\"0.01 0.01 0.01\""),
         "{text:.400}"
     );
-    assert_eq!(read_array(&vti, "p").unwrap(), sim.gas().pressure());
+    assert_eq!(
+        read_array(&vti, "p").unwrap(),
+        sim.gas().expect("a scene with gas").pressure()
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -300,7 +309,7 @@ fn a_uniform_distributor_3d_bed_above_u_mf_carries_its_weight() {
     let area = s.bed.width * s.bed.thickness;
     let weight = s.weight_per_area(bed.particles.mass.iter().sum::<f64>());
     let mut sim = Simulation::try_new(&s, bed.particles, Par::Seq).unwrap();
-    let y_bottom = 0.5 * sim.gas().grid().h[1];
+    let y_bottom = 0.5 * sim.gas().expect("a scene with gas").grid().h[1];
     let (mut dp, mut above) = (Vec::new(), Vec::new());
     while sim.time() < s.time.t_end - 0.5 * s.time.fluid_dt {
         let d = sim.step().unwrap();

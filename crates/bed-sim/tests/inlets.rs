@@ -33,7 +33,7 @@ fn start(scene: &Scene) -> Simulation {
 
 /// Upward velocity of the bottom faces under the inlet (m/s), as the gas holds them.
 fn inlet_faces(sim: &Simulation, scene: &Scene) -> Vec<f64> {
-    let g = sim.gas().grid();
+    let g = sim.gas().expect("a scene with gas").grid();
     let dx = scene.bed.width / scene.grid.nx as f64;
     let i = &scene.inlets[0];
     (0..scene.grid.nx)
@@ -41,7 +41,7 @@ fn inlet_faces(sim: &Simulation, scene: &Scene) -> Vec<f64> {
             let x = (c as f64 + 0.5) * dx;
             x >= i.x_min && x <= i.x_max
         })
-        .map(|c| sim.gas().velocity(1)[g.face(1, c, 0, 0)])
+        .map(|c| sim.gas().expect("a scene with gas").velocity(1)[g.face(1, c, 0, 0)])
         .collect()
 }
 
@@ -63,10 +63,11 @@ fn the_gas_sees_the_schedule_at_every_step() {
                 _ => 10.0,
             };
             assert!(
-                (sim.gas().boundaries().inlets[0].velocity - want).abs() < 1e-6,
+                (sim.gas().expect("a scene with gas").boundaries().inlets[0].velocity - want).abs()
+                    < 1e-6,
                 "{interp:?} at t = {}: inlet {} m/s, schedule {want}",
                 d.t,
-                sim.gas().boundaries().inlets[0].velocity
+                sim.gas().expect("a scene with gas").boundaries().inlets[0].velocity
             );
             for u in inlet_faces(&sim, &scene) {
                 assert!(

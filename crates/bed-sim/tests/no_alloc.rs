@@ -49,11 +49,11 @@ fn check_no_allocation(par: Par) {
         warm > 0,
         "the counter counts: {warm} allocations in the warm-up"
     );
-    let refactorizations = sim.gas().refactorizations();
+    let refactorizations = sim.gas().expect("a scene with gas").refactorizations();
     let builds = sim.world().neighbour_builds();
     let counted = allocations_over(&mut sim, 500);
     assert_eq!(
-        sim.gas().refactorizations(),
+        sim.gas().expect("a scene with gas").refactorizations(),
         refactorizations + 500,
         "the pressure matrix was refactorised every step"
     );
