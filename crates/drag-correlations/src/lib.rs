@@ -31,6 +31,12 @@
 //! switches from Schiller–Naumann to the Newton value 0.44 at `Re_p = 1000`, where the
 //! published formula jumps by 0.39 % (0.4383 → 0.44).
 //!
+//! In a polydisperse cell, [`DragModel::uses_mean_diameter`] says which models take the
+//! cell's Sauter mean diameter, and [`Formulation::polydisperse_factor`] how the
+//! monodisperse coefficient at that diameter is shared among the sizes (Beetstra, van
+//! der Hoef & Kuipers 2007); [`polydisperse_force_coefficient`] is the per-particle
+//! result.
+//!
 //! Evaluations are pure functions of a [`DragState`]: no allocation, no global state,
 //! safe to call from a rayon loop. Each model also gives `beta / eps_p` directly
 //! ([`DragCorrelation::beta_per_solid_fraction`]), which stays finite in the
@@ -55,12 +61,14 @@
 //! implemented.
 
 mod models;
+mod polydisperse;
 mod state;
 
 pub use models::{
     Beetstra, DiFelice, DragModel, Ehkl, Ergun, Gidaspow, GidaspowBlend, Tenneti,
     UnknownModelError, WenYu,
 };
+pub use polydisperse::polydisperse_force_coefficient;
 pub use state::{DragState, DragStateError};
 
 /// A drag correlation: the inter-phase momentum transfer coefficient `beta` as a function
