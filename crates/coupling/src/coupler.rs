@@ -4,7 +4,7 @@ use crate::error::{self, CouplingError};
 use crate::stencil::{self, CHUNK, Stencils};
 use crate::{
     CouplingReport, CouplingSettings, Exchange, Formulation, GasSolver, Grid, Interpolation,
-    ParticleFluid, Particles, PorosityScheme,
+    ParticleFluid, Particles, PolydisperseDrag, PorosityScheme,
 };
 use dem_contact::Par;
 use drag_correlations::{DragCorrelation, DragState};
@@ -133,6 +133,98 @@ impl Coupler {
         Ok(report)
     }
 
+    /// The Sauter mean diameter `d_32 = Σ w_ic d_i³ / Σ w_ic d_i²` (m) of every gas cell
+    /// into `d32` (one per cell), with the porosity's weights `w_ic` (the scheme's), 0
+    /// in a cell no particle deposits into. Builds fresh stencils; a time loop uses
+    /// [`Coupler::sauter_diameter_with`].
+    pub fn sauter_diameter(
+        &self,
+        p: &Particles,
+        d32: &mut [f64],
+    ) -> Result<CouplingReport, CouplingError> {
+        self.sauter_diameter_with(&mut Stencils::new(), p, d32)
+    }
+
+    /// [`Coupler::sauter_diameter`] with the stencils `st` (rebuilt if not those of
+    /// `p`); the moments are deposited once per set of positions and radii and shared
+    /// with the drag of [`PolydisperseDrag::SauterMean`].
+    pub fn sauter_diameter_with(
+        &self,
+        st: &mut Stencils,
+        p: &Particles,
+        d32: &mut [f64],
+    ) -> Result<CouplingReport, CouplingError> {
+        error::length("d32", d32.len(), self.grid.cells())?;
+        let report = self.refresh(st, p, Par::Seq)?;
+        self.deposit_sizes(st, p);
+        let sizes = &st.sizes;
+        for (c, d) in d32.iter_mut().enumerate() {
+            let m2 = sizes.m2[c];
+            *d = if m2 > 0.0 { sizes.m3[c] / m2 } else { 0.0 };
+        }
+        Ok(report)
+    }
+
+    /// Whether the drag of `p` takes the cells' Sauter mean: the setting asks for it,
+    /// the model uses it, and the radii are not all equal (decided again only when
+    /// they change).
+    fn mean_diameter_needed(&self, st: &mut Stencils, p: &Particles) -> bool {
+        self.settings.polydisperse_drag == PolydisperseDrag::SauterMean
+            && self.settings.drag.uses_mean_diameter()
+            && !st.sizes.uniform(&p.radius)
+    }
+
+    /// Deposits the cells' moments `Σ w d²`, `Σ w d³` of `p` into `st` with the
+    /// porosity's weights, unless those of these positions and radii are there. Serial
+    /// in particle order, as the porosity.
+    fn deposit_sizes(&self, st: &mut Stencils, p: &Particles) {
+        st.sizes.uniform(&p.radius);
+        if st.sizes.deposited {
+            return;
+        }
+        let n = self.grid.cells();
+        let mut m2 = std::mem::take(&mut st.sizes.m2);
+        let mut m3 = std::mem::take(&mut st.sizes.m3);
+        m2.clear();
+        m2.resize(n, 0.0);
+        m3.clear();
+        m3.resize(n, 0.0);
+        for (i, r) in p.radius.iter().enumerate() {
+            let d = 2.0 * r;
+            let (d2, d3) = (d * d, d * d * d);
+            self.bin(st, i, |c, w| {
+                m2[c] += w * d2;
+                m3[c] += w * d3;
+            });
+        }
+        st.sizes.m2 = m2;
+        st.sizes.m3 = m3;
+        st.sizes.deposited = true;
+    }
+
+    /// The Sauter mean diameter at particle `i` (m), read as its porosity is: the
+    /// moments of its cell, or their interpolation with its cell weights. The particle
+    /// deposits into every cell it reads with a positive weight, so the denominator is
+    /// positive.
+    #[inline]
+    fn mean_diameter_of(&self, st: &Stencils, i: usize) -> f64 {
+        let (m2, m3) = (&st.sizes.m2, &st.sizes.m3);
+        match self.settings.interpolation {
+            Interpolation::Cell => {
+                let c = st.cell[i];
+                m3[c] / m2[c]
+            }
+            Interpolation::Linear => {
+                let (mut cube, mut square) = (0.0, 0.0);
+                for &(c, w) in st.cic(i) {
+                    cube += w * m3[c];
+                    square += w * m2[c];
+                }
+                cube / square
+            }
+        }
+    }
+
     /// Gas velocity of cell `c` from the face velocities `seen` (one array per
     /// component, [`GasSolver::velocity_inside`]): the mean of its two faces'.
     #[inline]
@@ -214,9 +306,13 @@ impl Coupler {
     /// `K_i`, the gas velocity and the porosity at every particle (eq. 8's
     /// coefficient), for the gas density of the particle's cell
     /// ([`GasSolver::density`]) and the gas viscosity `mu`, from the cell porosity
-    /// `eps` (one per gas cell); `out` is resized to the particles. Every correlation
-    /// takes the particle's own diameter `2 r_i` as `d_p` (its `Re_p` and `beta`), also
-    /// in a polydisperse bed. In the
+    /// `eps` (one per gas cell); `out` is resized to the particles. A correlation takes
+    /// the particle's own diameter `2 r_i` as `d_p` (its `Re_p` and `beta`), unless the
+    /// settings ask for [`PolydisperseDrag::SauterMean`], the model
+    /// [`DragModel::uses_mean_diameter`](crate::DragModel::uses_mean_diameter) and the
+    /// radii differ: then `K_i = V_i (beta/eps_p)(<d>) g(d_i/<d>)` with `<d>` the
+    /// Sauter mean at the particle and `g` the
+    /// [`Formulation::polydisperse_factor`]. In the
     /// pressure-gradient formulation `K_i` uses `eps_g beta`. Builds fresh stencils; a
     /// time loop uses [`Coupler::particle_fluid_with`].
     pub fn particle_fluid(
@@ -257,13 +353,17 @@ impl Coupler {
         error::length("eps", eps.len(), self.grid.cells())?;
         let report = self.refresh(st, p, par)?;
         fill_seen(gas, &mut st.seen);
+        let mean = self.mean_diameter_needed(st, p);
+        if mean {
+            self.deposit_sizes(st, p);
+        }
         let n = p.len();
         out.k.resize(n, 0.0);
         out.u_g.resize(n, [0.0; 3]);
         out.eps.resize(n, 1.0);
         let st = &*st;
         let chunk = |start: usize, k: &mut [f64], u_g: &mut [[f64; 3]], e: &mut [f64]| {
-            self.particle_fluid_chunk(st, gas, eps, p, start, k, u_g, e);
+            self.particle_fluid_chunk(st, gas, eps, p, mean, start, k, u_g, e);
         };
         match par {
             Par::Seq => chunk(0, &mut out.k, &mut out.u_g, &mut out.eps),
@@ -279,7 +379,7 @@ impl Coupler {
     }
 
     /// The particle fluid state of the particles from `start` on, one per entry of
-    /// `k`, `u_g` and `e`.
+    /// `k`, `u_g` and `e`; with the cells' Sauter mean if `mean`.
     #[allow(clippy::too_many_arguments)]
     fn particle_fluid_chunk(
         &self,
@@ -287,6 +387,7 @@ impl Coupler {
         gas: &GasSolver,
         eps: &[f64],
         p: &Particles,
+        mean: bool,
         start: usize,
         k: &mut [f64],
         u_g: &mut [[f64; 3]],
@@ -305,15 +406,25 @@ impl Coupler {
             let v = p.vel[i];
             let slip =
                 ((ug[0] - v[0]).powi(2) + (ug[1] - v[1]).powi(2) + (ug[2] - v[2]).powi(2)).sqrt();
+            let d_i = 2.0 * p.radius[i];
             let s = DragState {
                 eps_g,
                 slip,
-                d_p: 2.0 * p.radius[i],
+                d_p: d_i,
                 rho_g: rho,
                 mu_g: mu,
             };
-            let kd = self.settings.drag.force_coefficient(&s);
-            k[j] = self.settings.formulation.from_seed(kd, eps_g);
+            let (drag, formulation) = (self.settings.drag, self.settings.formulation);
+            let kd = if mean {
+                let d_mean = self.mean_diameter_of(st, i);
+                let at_mean = DragState { d_p: d_mean, ..s };
+                s.particle_volume()
+                    * drag.beta_per_solid_fraction(&at_mean)
+                    * formulation.polydisperse_factor(d_i / d_mean, eps_g)
+            } else {
+                drag.force_coefficient(&s)
+            };
+            k[j] = formulation.from_seed(kd, eps_g);
             u_g[j] = ug;
             e[j] = eps_g;
         }
@@ -504,5 +615,60 @@ impl Coupler {
 fn fill_seen(gas: &GasSolver, seen: &mut [Vec<f64>; 3]) {
     for (d, s) in seen.iter_mut().enumerate() {
         gas.velocity_inside(d, s);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::DragModel;
+    use fv_gas::{Boundaries, GasSettings, Top};
+
+    /// A monodisperse bed under the cell-mean drag deposits nothing; a polydisperse one
+    /// deposits once per set of positions, however many calls read it.
+    #[test]
+    fn sizes_are_deposited_only_for_a_polydisperse_bed() {
+        let grid = Grid::planar(8, 8, 0.08, 0.08, 0.004).unwrap();
+        let bc = Boundaries {
+            inlets: vec![],
+            top: Top::Outlet { pressure: 0.0 },
+        };
+        let gas = GasSolver::try_new(grid, GasSettings::air(), bc).unwrap();
+        let settings = CouplingSettings {
+            drag: DragModel::Beetstra,
+            polydisperse_drag: PolydisperseDrag::SauterMean,
+            ..Default::default()
+        };
+        let c = Coupler::try_new(grid, settings).unwrap();
+        let mut p = Particles::default();
+        for k in 0..20 {
+            let x = 0.004 + 0.0035 * k as f64;
+            p.push([x, x, 0.002], 0.001, 2500.0).unwrap();
+        }
+        let (mut eps, mut pf) = (vec![0.0; grid.cells()], ParticleFluid::default());
+        let mut st = Stencils::new();
+        c.porosity_with(&mut st, &p, &mut eps).unwrap();
+        c.particle_fluid_with(&mut st, &gas, &eps, &p, &mut pf)
+            .unwrap();
+        assert!(!st.sizes.deposited && st.sizes.m2.is_empty());
+        p.radius[3] = 0.0015;
+        c.particle_fluid_with(&mut st, &gas, &eps, &p, &mut pf)
+            .unwrap();
+        assert!(st.sizes.deposited);
+        let m2 = st.sizes.m2.as_ptr();
+        st.sizes.m2[0] = f64::NAN;
+        c.particle_fluid_with(&mut st, &gas, &eps, &p, &mut pf)
+            .unwrap();
+        assert!(
+            st.sizes.m2[0].is_nan() && st.sizes.m2.as_ptr() == m2,
+            "not deposited again"
+        );
+        p.pos[0][0] += 1e-4;
+        c.particle_fluid_with(&mut st, &gas, &eps, &p, &mut pf)
+            .unwrap();
+        assert!(
+            !st.sizes.m2[0].is_nan(),
+            "moved particles are deposited again"
+        );
     }
 }

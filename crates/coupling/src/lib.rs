@@ -9,9 +9,11 @@
 //!   the staggered face velocities ([`Interpolation`]).
 //! - The fluid force on each particle (eq. 8), `f_i = K_i (u_g − v_i)` with
 //!   `K_i = V_i beta / eps_p` from any drag correlation, evaluated with the particle's
-//!   own diameter `d_p = 2 r_i` and volume `V_i` (so a polydisperse bed is coupled
-//!   particle by particle; no cell mean diameter, such as the Sauter mean of
-//!   Beetstra's polydisperse correction, enters), and the momentum exchange
+//!   own diameter `d_p = 2 r_i` and volume `V_i` ([`PolydisperseDrag::OwnDiameter`],
+//!   the default), or, for the models of [`DragModel::uses_mean_diameter`] in a bed
+//!   whose particles are not all of one size, from the local Sauter mean diameter
+//!   `d_32 = Σ w_i d_i³ / Σ w_i d_i²` deposited with the porosity's weights
+//!   ([`PolydisperseDrag::SauterMean`], [`Coupler::sauter_diameter`]), and the momentum exchange
 //!   `S_p = Σ f_i / V_cell` (eq. 7) per cell with the same kernel as the porosity,
 //!   handed to the gas as `S_p = A u − b`: `A = Σ w K_i / V` implicit, and `b` chosen so
 //!   that at the current gas velocity the sink is exactly eq. 7. So the cell sum of the
@@ -52,6 +54,7 @@
 
 mod coupler;
 mod error;
+mod sizes;
 mod stencil;
 
 pub use coupler::Coupler;
@@ -89,6 +92,26 @@ pub enum Interpolation {
     Linear,
 }
 
+/// Which diameter the drag of a particle in a polydisperse bed is evaluated with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum PolydisperseDrag {
+    /// Every model with the particle's own diameter `2 r_i`, as if in a bed of its own
+    /// size at the local porosity (exact for a monodisperse bed).
+    #[default]
+    OwnDiameter,
+    /// The models of [`DragModel::uses_mean_diameter`] (Beetstra, Tenneti, the
+    /// Gidaspow blend) with the local Sauter mean diameter `<d>` (its `Re` and `beta`)
+    /// shared among the sizes by [`Formulation::polydisperse_factor`] (Beetstra, van
+    /// der Hoef & Kuipers 2007); the other models as [`PolydisperseDrag::OwnDiameter`].
+    /// The mean at a particle is the ratio of the moments `Σ w d³` and `Σ w d²`
+    /// deposited with the porosity's weights, read as the porosity is (the particle's
+    /// cell, or interpolated). A bed whose radii are all equal (bit for bit) is coupled
+    /// as [`PolydisperseDrag::OwnDiameter`], the same bits and no deposition.
+    SauterMean,
+}
+
 /// Settings of the coupling.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -104,6 +127,10 @@ pub struct CouplingSettings {
     pub interpolation: Interpolation,
     /// Which momentum formulation.
     pub formulation: Formulation,
+    /// Which diameter the drag takes in a polydisperse bed (scene key
+    /// `coupling.polydisperse_drag`, default `own-diameter`).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub polydisperse_drag: PolydisperseDrag,
 }
 
 impl Default for CouplingSettings {
@@ -114,6 +141,7 @@ impl Default for CouplingSettings {
             eps_min: 0.3,
             interpolation: Interpolation::Linear,
             formulation: Formulation::Seed,
+            polydisperse_drag: PolydisperseDrag::OwnDiameter,
         }
     }
 }

@@ -2,6 +2,7 @@
 //! their weights, built once at the particles' positions and reused by every coupling
 //! call at those positions.
 
+use crate::sizes::CellSizes;
 use crate::{Interpolation, PorosityScheme};
 use dem_contact::{Par, Particles};
 use fv_gas::Grid;
@@ -282,6 +283,9 @@ pub struct Stencils {
     /// ([`fv_gas::GasSolver::velocity_inside`]), refilled by every call that
     /// interpolates the gas velocity.
     pub(crate) seen: [Vec<f64>; 3],
+    /// Whether the radii are all equal, and the cells' Sauter moments at these
+    /// positions (for the cell-mean drag of a polydisperse bed).
+    pub(crate) sizes: CellSizes,
 }
 
 impl Stencils {
@@ -376,6 +380,7 @@ impl Stencils {
         };
         self.key = Some(key);
         self.layout = layout;
+        self.sizes.moved();
         self.pos.clear();
         self.pos.extend_from_slice(pos);
         let n = pos.len();
