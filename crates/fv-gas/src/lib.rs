@@ -232,11 +232,14 @@ impl GasSettings {
     }
 }
 
-/// A fixed-velocity inlet on part of the bottom wall: faces whose centre lies in
-/// `[x_min, x_max]` (m) blow `velocity` (m/s) upwards, imposed as the superficial
-/// velocity (volume flux per area) with the inlet porosity boundary value 1 — so the
-/// inlet delivers its full flux whatever the porosity above it. In 3D the inlet spans
-/// the whole thickness.
+/// A fixed-velocity inlet on part of the bottom wall: a rectangular patch, the faces
+/// whose centre lies in `[x_min, x_max]` (m) and, through the depth, in `[z_min,
+/// z_max]` (m), blow `velocity` (m/s) upwards, imposed as the superficial velocity
+/// (volume flux per area) with the inlet porosity boundary value 1 — so the inlet
+/// delivers its full flux whatever the porosity above it. A face is in or out by its
+/// centre along z as along x (a cell the range only partly overlaps counts whole if
+/// its centre is inside). Without `z_min`/`z_max` the inlet spans the whole depth; a
+/// grid of one cell through the depth refuses a z range that does not cover it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
@@ -245,19 +248,51 @@ pub struct Inlet {
     pub x_min: f64,
     /// Right end (m).
     pub x_max: f64,
+    /// Front end through the depth (m); `None`: the front wall, z = 0.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub z_min: Option<f64>,
+    /// Back end through the depth (m); `None`: the back wall, z = the grid's depth.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub z_max: Option<f64>,
     /// Upward superficial velocity (m/s).
     pub velocity: f64,
 }
 
 impl Inlet {
-    /// An inlet from `x_min` to `x_max` blowing `velocity` upwards.
+    /// An inlet from `x_min` to `x_max`, through the whole depth, blowing `velocity`
+    /// upwards.
     #[must_use]
     pub fn new(x_min: f64, x_max: f64, velocity: f64) -> Self {
         Self {
             x_min,
             x_max,
+            z_min: None,
+            z_max: None,
             velocity,
         }
+    }
+
+    /// The inlet limited through the depth to `[z_min, z_max]` (m).
+    #[must_use]
+    pub fn with_depth(mut self, z_min: f64, z_max: f64) -> Self {
+        self.z_min = Some(z_min);
+        self.z_max = Some(z_max);
+        self
+    }
+
+    /// The patch's z range (m): `[z_min, z_max]`, an unset end unbounded.
+    #[must_use]
+    pub fn z_range(&self) -> [f64; 2] {
+        [
+            self.z_min.unwrap_or(f64::NEG_INFINITY),
+            self.z_max.unwrap_or(f64::INFINITY),
+        ]
     }
 }
 
@@ -412,6 +447,20 @@ pub enum GasError {
         /// Its right end (m).
         x_max: f64,
         /// The face spacing along x (m).
+        spacing: f64,
+    },
+    /// An inlet whose x range covers face centres but whose z range covers none.
+    #[error(
+        "inlets[{inlet}] from z = {z_min} to {z_max} m covers no face centre through the depth (faces are centred at (k + 1/2) x {spacing} m); expected a z range covering at least one"
+    )]
+    InletNoFaceInDepth {
+        /// The inlet.
+        inlet: usize,
+        /// Its front end (m).
+        z_min: f64,
+        /// Its back end (m).
+        z_max: f64,
+        /// The face spacing along z (m).
         spacing: f64,
     },
     /// An inlet blowing into a domain with no outlet.

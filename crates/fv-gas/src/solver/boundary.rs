@@ -119,8 +119,8 @@ impl Patch {
 /// Everywhere along an axis.
 const ALL: [f64; 2] = [f64::NEG_INFINITY, f64::INFINITY];
 
-/// The patches of `bc`: the inlets on the bottom (full thickness), the top over the
-/// whole top side. The other sides are walls at rest ([`DEFAULT`]).
+/// The patches of `bc`: the inlets on the bottom (their x range, and their z range or
+/// the whole depth), the top over the whole top side. The other sides are walls at rest ([`DEFAULT`]).
 pub(crate) fn patches(bc: &Boundaries) -> Vec<Patch> {
     let bottom = Side {
         axis: 1,
@@ -136,7 +136,7 @@ pub(crate) fn patches(bc: &Boundaries) -> Vec<Patch> {
         .enumerate()
         .map(|(inlet, i)| Patch {
             side: bottom,
-            extent: [[i.x_min, i.x_max], ALL, ALL],
+            extent: [[i.x_min, i.x_max], ALL, i.z_range()],
             condition: Condition::Inlet {
                 velocity: i.velocity,
                 inlet,
@@ -172,6 +172,32 @@ pub(crate) fn check_inlets(grid: &Grid, bc: &Boundaries) -> Result<(), GasError>
             inlet.velocity,
             "finite",
         )?;
+        check_depth(grid, inlet)?;
+    }
+    Ok(())
+}
+
+/// Refuses an inlet's z range outside the bottom wall's depth or reversed, and on a
+/// grid of one cell through the depth, one that does not cover the whole depth.
+fn check_depth(grid: &Grid, inlet: &crate::Inlet) -> Result<(), GasError> {
+    if inlet.z_min.is_none() && inlet.z_max.is_none() {
+        return Ok(());
+    }
+    let depth = grid.h[2] * grid.n[2] as f64;
+    let (lo, hi) = (inlet.z_min.unwrap_or(0.0), inlet.z_max.unwrap_or(depth));
+    let within = "0 <= z_min < z_max <= the bottom wall's depth";
+    check(lo >= 0.0 && lo < hi, "inlet.z_min", lo, within)?;
+    check(
+        hi <= depth * (1.0 + 1e-12) && lo < hi,
+        "inlet.z_max",
+        hi,
+        within,
+    )?;
+    if grid.n[2] == 1 {
+        let whole = "the whole depth on a grid of one cell through it: z_min = 0";
+        check(lo <= 0.0, "inlet.z_min", lo, whole)?;
+        let whole = "the whole depth on a grid of one cell through it: z_max = the depth";
+        check(hi >= depth * (1.0 - 1e-12), "inlet.z_max", hi, whole)?;
     }
     Ok(())
 }
@@ -236,6 +262,20 @@ impl Boundary {
         inlet: usize,
     ) -> Result<(), GasError> {
         if self.inlet_faces[inlet].is_empty() {
+            let [x_min, x_max] = patch.extent[0];
+            let x_covers = (0..grid.n[0]).any(|i| {
+                let x = (i as f64 + 0.5) * grid.h[0];
+                x >= x_min && x <= x_max
+            });
+            if x_covers {
+                let [z_min, z_max] = patch.extent[2];
+                return Err(GasError::InletNoFaceInDepth {
+                    inlet,
+                    z_min,
+                    z_max,
+                    spacing: grid.h[2],
+                });
+            }
             return Err(GasError::InletNoFace {
                 inlet,
                 x_min: patch.extent[0][0],
