@@ -139,7 +139,7 @@ impl Plan {
     }
 
     /// `base` with every inlet on a `steps` schedule of superficial velocities, the
-    /// plan's velocity shared between the inlets in proportion to the width each covers
+    /// plan's velocity shared between the inlets in proportion to the area each covers
     /// (so all blow the same face velocity), `time.t_end` the plan's duration and
     /// `time.t_startup` its settling time (the run summary's own statistics then skip
     /// the first step's start-up); validated.
@@ -153,8 +153,10 @@ impl Plan {
             });
         }
         let mut s = base.clone();
+        // Each inlet's covered width times the share of the depth it covers (exactly
+        // the width for an inlet through the whole depth): its share of the flow.
         let covered: Vec<f64> = (0..s.inlets.len())
-            .map(|k| s.inlet_covered_width(k))
+            .map(|k| s.inlet_covered_width(k) / s.inlet_depth_factor(k))
             .collect();
         let total: f64 = covered.iter().sum();
         let single = covered.len() == 1;

@@ -7,7 +7,10 @@
 //! - `superficial`: the bed's **superficial velocity** this inlet gives, its volume flow
 //!   over the bed's whole cross-section (m/s): `superficial = velocity × w / bed.width`,
 //!   `w` the width of the bottom faces the inlet covers (the faces whose centres lie in
-//!   `[x_min, x_max]`); the seed's jet is `superficial = 3.2` (48 × 0.01 / 0.15).
+//!   `[x_min, x_max]`); the seed's jet is `superficial = 3.2` (48 × 0.01 / 0.15). An
+//!   inlet limited through the depth (`z_min`, `z_max`) gives `velocity × (w × t_c) /
+//!   (bed.width × bed.thickness)`, `t_c` the depth of the faces it covers: its patch
+//!   area over the cross-section.
 //!
 //! Either is a number (constant) or a schedule table:
 //!
@@ -24,7 +27,8 @@
 use serde::{Deserialize, Serialize};
 
 /// An inlet on the bottom wall: the faces whose centres lie in `[x_min, x_max]` (m)
-/// blow gas upwards at `velocity`.
+/// and, through the depth, in `[z_min, z_max]` (m; the whole `bed.thickness` when not
+/// given) blow gas upwards at `velocity`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "RawInlet", into = "RawInlet")]
 pub struct InletSpec {
@@ -32,6 +36,11 @@ pub struct InletSpec {
     pub x_min: f64,
     /// Right end (m).
     pub x_max: f64,
+    /// Front end through the depth (m); `None`: z = 0 (scene key `z_min`, optional).
+    pub z_min: Option<f64>,
+    /// Back end through the depth (m); `None`: z = `bed.thickness` (scene key `z_max`,
+    /// optional).
+    pub z_max: Option<f64>,
     /// How fast, and under which meaning (face or superficial).
     pub velocity: InletVelocity,
 }
@@ -146,12 +155,14 @@ impl InletVelocity {
     }
 
     /// Face velocity per unit of this profile's value: 1 for `velocity`,
-    /// `bed_width / covered_width` for `superficial` (m/s per m/s).
+    /// `bed_width / covered_width × depth_factor` for `superficial` (m/s per m/s), with
+    /// `depth_factor` the bed's thickness over the depth the inlet covers (1 for an
+    /// inlet through the whole depth): the cross-section over the patch area.
     #[must_use]
-    pub fn face_factor(&self, bed_width: f64, covered_width: f64) -> f64 {
+    pub fn face_factor(&self, bed_width: f64, covered_width: f64, depth_factor: f64) -> f64 {
         match self {
             InletVelocity::Face(_) => 1.0,
-            InletVelocity::Superficial(_) => bed_width / covered_width,
+            InletVelocity::Superficial(_) => bed_width / covered_width * depth_factor,
         }
     }
 }
@@ -164,6 +175,8 @@ impl InletSpec {
         Self {
             x_min,
             x_max,
+            z_min: None,
+            z_max: None,
             velocity: InletVelocity::Face(VelocityProfile::Constant(velocity)),
         }
     }
@@ -176,6 +189,10 @@ impl InletSpec {
 struct RawInlet {
     x_min: f64,
     x_max: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    z_min: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    z_max: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     velocity: Option<toml::Value>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -219,6 +236,8 @@ impl TryFrom<RawInlet> for InletSpec {
         Ok(Self {
             x_min: r.x_min,
             x_max: r.x_max,
+            z_min: r.z_min,
+            z_max: r.z_max,
             velocity,
         })
     }
@@ -240,6 +259,8 @@ impl From<InletSpec> for RawInlet {
         Self {
             x_min: i.x_min,
             x_max: i.x_max,
+            z_min: i.z_min,
+            z_max: i.z_max,
             velocity,
             superficial,
         }

@@ -620,11 +620,17 @@ impl Scene {
     }
 
     /// The face velocity (m/s) of inlet `k` at bed time `t`: its `velocity`, or its
-    /// `superficial` times `bed.width` over the width of the faces it covers.
+    /// `superficial` times the bed's cross-section over the area of the faces it covers
+    /// (`bed.width` over the covered width, times `bed.thickness` over the covered depth
+    /// of an inlet limited through the depth).
     #[must_use]
     pub fn inlet_face_velocity(&self, k: usize, t: f64) -> f64 {
         let v = &self.inlets[k].velocity;
-        let factor = v.face_factor(self.bed.width, self.inlet_covered_width(k));
+        let factor = v.face_factor(
+            self.bed.width,
+            self.inlet_covered_width(k),
+            self.inlet_depth_factor(k),
+        );
         v.profile().at(t) * factor
     }
 
@@ -641,7 +647,9 @@ impl Scene {
         (0..self.inlets.len())
             .map(|k| {
                 let i = &self.inlets[k];
-                fv_gas::Inlet::new(i.x_min, i.x_max, self.inlet_face_velocity(k, t))
+                let mut gas = fv_gas::Inlet::new(i.x_min, i.x_max, self.inlet_face_velocity(k, t));
+                (gas.z_min, gas.z_max) = (i.z_min, i.z_max);
+                gas
             })
             .collect()
     }

@@ -303,6 +303,83 @@ impl Scene {
         }
     }
 
+    /// The gas-cell layers through the depth an inlet covers (face centres within its
+    /// z range; every layer without `z_min`/`z_max`).
+    pub(crate) fn inlet_layers(&self, k: usize) -> std::ops::Range<usize> {
+        let inlet = &self.inlets[k];
+        let (nz, t) = (self.grid.nz, self.bed.thickness);
+        let (lo, hi) = (inlet.z_min.unwrap_or(0.0), inlet.z_max.unwrap_or(t));
+        let dz = t / nz as f64;
+        let covered = |l: usize| {
+            let z = (l as f64 + 0.5) * dz;
+            z >= lo && z <= hi
+        };
+        match (0..nz).find(|&l| covered(l)) {
+            Some(a) => a..(a..nz).find(|&l| !covered(l)).unwrap_or(nz),
+            None => 0..0,
+        }
+    }
+
+    /// `bed.thickness` over the depth of the bottom faces inlet `k` covers: exactly 1
+    /// for an inlet through the whole depth (no `z_min`, `z_max`).
+    pub(crate) fn inlet_depth_factor(&self, k: usize) -> f64 {
+        let inlet = &self.inlets[k];
+        if inlet.z_min.is_none() && inlet.z_max.is_none() {
+            return 1.0;
+        }
+        let layers = self.inlet_layers(k).len() as f64;
+        self.bed.thickness / (layers * (self.bed.thickness / self.grid.nz as f64))
+    }
+
+    /// An inlet's z keys: within `[0, bed.thickness]`, `z_min < z_max`, covering a
+    /// layer's face centre; the whole thickness on a grid of one cell through it.
+    fn validate_inlet_depth(&self, k: usize) -> Result<(), SceneError> {
+        let (inlet, t) = (&self.inlets[k], self.bed.thickness);
+        if inlet.z_min.is_none() && inlet.z_max.is_none() {
+            return Ok(());
+        }
+        let (lo, hi) = (inlet.z_min.unwrap_or(0.0), inlet.z_max.unwrap_or(t));
+        let on_wall = "the orifice must lie on the bottom wall, through bed.thickness";
+        all(&[
+            Rule::new("inlets.z_min", lo, "m").ge(0.0).why(on_wall),
+            Rule::new("inlets.z_max", hi, "m").le(t).why(on_wall),
+        ])?;
+        let span = format!("[{lo}, {hi}]");
+        require(
+            lo < hi,
+            "inlets.z_min/z_max",
+            &span,
+            format!("0 <= z_min < z_max <= bed.thickness = {t} m"),
+        )?;
+        require(
+            self.grid.nz > 1 || (lo <= 0.0 && hi >= t),
+            "inlets.z_min/z_max",
+            &span,
+            format!(
+                "the whole thickness [0, {t}] m on a gas grid of one cell through it (grid.nz = 1): an inlet limited through the depth needs grid.nz > 1"
+            ),
+        )?;
+        require(
+            !self.inlet_layers(k).is_empty(),
+            "inlets.z_min/z_max",
+            &span,
+            format!(
+                "an inlet must cover at least one cell centre through the depth ({} m cells)",
+                t / self.grid.nz as f64
+            ),
+        )
+    }
+
+    /// Whether inlets `j` and `k` share a bottom face: their columns and their layers
+    /// overlap.
+    fn inlets_share_a_face(&self, j: usize, k: usize) -> bool {
+        let overlap = |a: std::ops::Range<usize>, c: std::ops::Range<usize>| {
+            a.start < c.end && c.start < a.end
+        };
+        overlap(self.inlet_columns(j), self.inlet_columns(k))
+            && overlap(self.inlet_layers(j), self.inlet_layers(k))
+    }
+
     fn validate_inlets(&self) -> Result<(), SceneError> {
         let b = &self.bed;
         require(
@@ -337,10 +414,10 @@ impl Scene {
                 &span,
                 format!("an inlet must cover at least one cell centre ({dx} m cells)"),
             )?;
+            self.validate_inlet_depth(k)?;
             for j in 0..k {
-                let (a, c) = (self.inlet_columns(j), self.inlet_columns(k));
                 require(
-                    a.end <= c.start || c.end <= a.start,
+                    !self.inlets_share_a_face(j, k),
                     "inlets.x_min/x_max",
                     format!(
                         "inlet {} {span} and inlet {} [{}, {}]",
@@ -363,7 +440,11 @@ impl Scene {
     fn validate_inlet_speed(&self, k: usize) -> Result<(), SceneError> {
         use crate::{InletVelocity, VelocityProfile};
         let v = &self.inlets[k].velocity;
-        let factor = v.face_factor(self.bed.width, self.inlet_covered_width(k));
+        let factor = v.face_factor(
+            self.bed.width,
+            self.inlet_covered_width(k),
+            self.inlet_depth_factor(k),
+        );
         let (key, t_key, why) = match v {
             InletVelocity::Face(_) => (
                 "inlets.velocity",
@@ -373,7 +454,7 @@ impl Scene {
             InletVelocity::Superficial(_) => (
                 "inlets.superficial",
                 "inlets.superficial.points.t",
-                "the flow over the bed's cross-section: the face velocity superficial x bed.width / covered width must stay within 150 m/s (constant density, Mach 0.45)",
+                "the flow over the bed's cross-section: the face velocity superficial x cross-section / covered area must stay within 150 m/s (constant density, Mach 0.45)",
             ),
         };
         let at = |i: usize| match v.profile() {

@@ -180,12 +180,13 @@ fn bad_grid_nz_values_are_refused_naming_the_key_value_and_range() {
         e.contains("output.probes.z = 0.05") && e.contains("[0, 0.03]"),
         "{e}"
     );
-    // An inlet covers the whole thickness: a z extent is not a key of an inlet.
+    // An inlet's z extent is validated against the thickness (tests/inlet_depth.rs has
+    // the rest).
     let text = column_3d(1.0)
         .to_toml()
-        .replace("[[inlets]]\n", "[[inlets]]\nz_min = 0.0\n");
+        .replace("[[inlets]]\n", "[[inlets]]\nz_min = -0.01\n");
     let e = Scene::from_toml(&text).unwrap_err().to_string();
-    assert!(e.contains("z_min"), "{e}");
+    assert!(e.contains("inlets.z_min = -0.01"), "{e}");
 }
 
 #[test]
