@@ -70,7 +70,9 @@ mod validate;
 pub mod vtk;
 
 pub use averages::{FieldAverages, FieldMeans};
-pub use coupling::{CouplingError, CouplingSettings, Formulation, Interpolation, PorosityScheme};
+pub use coupling::{
+    CouplingError, CouplingSettings, Formulation, Interpolation, PolydisperseDrag, PorosityScheme,
+};
 pub use dem_contact::{ContactLaw, DemError, Dimension, Integrator, Par, Particles, World};
 pub use drag_correlations::DragModel;
 pub use fill::{
