@@ -1,6 +1,8 @@
 //! Helpers shared by the command-line tests: the binary, the tiny scene, temporary
 //! folders and a tiny run.
 
+#![allow(dead_code)]
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
