@@ -12,7 +12,10 @@
 //! below 1e-9 J a particle, then start at rest under the law asked for, which
 //! `--landing` steps (e.g. 2000) load. `--friction` and `--restitution` replace the law's μ and e; `--every-term` makes the
 //! world compute the terms they make vanish ([`World::compute_every_term`]), to count
-//! what leaving them out saves.
+//! what leaving them out saves. `--species` builds the world with two species (even and
+//! odd ids) whose three pairs all have the scene's law
+//! ([`World::try_new_with_species`]): the same bits through the per-pair path, to count
+//! what it costs.
 //! prints the state hash at the end (as the golden tests compute it), so that two builds
 //! can be checked to compute the same bits.
 
@@ -23,8 +26,8 @@ mod state;
 
 use dem_contact::bed::Lattice;
 use dem_contact::{
-    ContactLaw, Dimension, HertzMindlin, Integrator, LinearSpringDashpot, Par, Particles, Wall,
-    World, WorldSettings,
+    ContactLaw, Dimension, HertzMindlin, Integrator, LinearSpringDashpot, PairLaw, Par, Particles,
+    SpeciesContacts, Wall, World, WorldSettings,
 };
 
 fn main() {
@@ -67,7 +70,17 @@ fn main() {
         Lattice::seed_bed().build().expect("lattice")
     };
     let settings = WorldSettings::new(law, dim).with_integrator(integrator);
-    let mut world = World::try_new(p, walls, settings).expect("world");
+    let mut world = if flag("--species") {
+        let species = SpeciesContacts {
+            species_of_id: (0..p.len()).map(|id| (id % 2) as u16).collect(),
+            pairs: [[0, 0], [0, 1], [1, 1]]
+                .map(|species| PairLaw { species, law })
+                .to_vec(),
+        };
+        World::try_new_with_species(p, walls, settings, &species).expect("world")
+    } else {
+        World::try_new(p, walls, settings).expect("world")
+    };
     if flag("--every-term") {
         world.compute_every_term();
     }

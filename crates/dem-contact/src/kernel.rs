@@ -102,6 +102,12 @@ pub(crate) struct Frame<'a> {
     pub model: ContactModel,
     /// The terms of the law computed (see [`ContactTerms`]).
     pub terms: ContactTerms,
+    /// Whether the world has species pairs, whose friction coefficients are per
+    /// contact: `pair_mu` (by pair index) and `wall_mu` (by particle), read by the
+    /// `MIX` kernels; both empty otherwise.
+    pub mixed: bool,
+    pub pair_mu: &'a [f64],
+    pub wall_mu: &'a [f64],
     pub dt: f64,
     pub gravity: [f64; 3],
     pub walls: &'a [Wall],
@@ -202,11 +208,10 @@ impl<'a> Block<'a> {
 /// The 3D contact of pair `(i, j)`: the force on `i` and `n × F_t`, or `None` (history
 /// cleared) if the spheres do not touch.
 #[inline(always)]
-fn pair3<const TAN: bool, const DASH: bool>(
+fn pair3<const TAN: bool, const DASH: bool, const MIX: bool>(
     fr: &Frame,
     kin: &mut impl Kin,
-    i: usize,
-    j: usize,
+    (i, j, k): (usize, usize, usize),
     coef: &Coef,
     h: &mut [f64; 3],
 ) -> Option<([f64; 3], [f64; 3])> {
@@ -228,9 +233,9 @@ fn pair3<const TAN: bool, const DASH: bool>(
         a[R] * a[WZ] + b[R] * b[WZ],
     ];
     let rel = [a[VX] - b[VX], a[VY] - b[VY], a[VZ] - b[VZ]];
-    Some(contact3::<TAN, DASH>(
+    Some(contact3::<TAN, DASH, MIX>(
         &fr.model,
-        coef,
+        (coef, friction::<MIX>(fr.pair_mu, k)),
         rs - r,
         n,
         rel,
@@ -244,11 +249,10 @@ fn pair3<const TAN: bool, const DASH: bool>(
 /// component of `n × F_t`, in slot [`PLANAR_TORQUE`]), or `None` (history cleared) if
 /// they do not touch.
 #[inline(always)]
-fn pair2<const TAN: bool, const DASH: bool>(
+fn pair2<const TAN: bool, const DASH: bool, const MIX: bool>(
     fr: &Frame,
     kin: &mut impl Kin,
-    i: usize,
-    j: usize,
+    (i, j, k): (usize, usize, usize),
     coef: &Coef,
     h: &mut f64,
 ) -> Option<[f64; 3]> {
@@ -266,14 +270,15 @@ fn pair2<const TAN: bool, const DASH: bool>(
     let n = [d[0] * inv_r, d[1] * inv_r];
     let wz = a[R] * a[WZ] + b[R] * b[WZ];
     let rel = [a[VX] - b[VX], a[VY] - b[VY]];
-    let (f, t) = contact2::<TAN, DASH>(&fr.model, coef, rs - r, n, rel, wz, fr.dt, h);
+    let cf = (coef, friction::<MIX>(fr.pair_mu, k));
+    let (f, t) = contact2::<TAN, DASH, MIX>(&fr.model, cf, rs - r, n, rel, wz, fr.dt, h);
     Some([f[0], f[1], t])
 }
 
 /// Pair forces summed per particle of the block, Newton's third law applied on the
 /// spot within the block: first the incoming pairs (their first particles precede the
 /// block), then the block's own pairs in order.
-pub(crate) fn forces<const D3: bool, const TAN: bool, const DASH: bool>(
+pub(crate) fn forces<const D3: bool, const TAN: bool, const DASH: bool, const MIX: bool>(
     fr: &Frame,
     b: &mut Block,
     kin: &mut impl Kin,
@@ -286,9 +291,8 @@ pub(crate) fn forces<const D3: bool, const TAN: bool, const DASH: bool>(
     if D3 {
         for (&k, h) in b.incoming.iter().zip(b.cross_hist.iter_mut()) {
             let [i, j] = fr.pairs[k as usize];
-            if let Some((f, t)) =
-                pair3::<TAN, DASH>(fr, kin, i as usize, j as usize, &fr.coef[k as usize], h)
-            {
+            let ijk = (i as usize, j as usize, k as usize);
+            if let Some((f, t)) = pair3::<TAN, DASH, MIX>(fr, kin, ijk, &fr.coef[k as usize], h) {
                 let lj = j as usize - base;
                 for q in 0..3 {
                     sf[lj][q] -= f[q];
@@ -298,9 +302,9 @@ pub(crate) fn forces<const D3: bool, const TAN: bool, const DASH: bool>(
                 }
             }
         }
-        for ((&[i, j], c), h) in pairs.iter().zip(coef).zip(b.hist.iter_mut()) {
+        for (n, ((&[i, j], c), h)) in pairs.iter().zip(coef).zip(b.hist.iter_mut()).enumerate() {
             let (i, j) = (i as usize, j as usize);
-            if let Some((f, t)) = pair3::<TAN, DASH>(fr, kin, i, j, c, h) {
+            if let Some((f, t)) = pair3::<TAN, DASH, MIX>(fr, kin, (i, j, b.pair_base + n), c, h) {
                 let li = i - base;
                 for q in 0..3 {
                     sf[li][q] += f[q];
@@ -323,9 +327,8 @@ pub(crate) fn forces<const D3: bool, const TAN: bool, const DASH: bool>(
         for (&k, h) in b.incoming.iter().zip(b.cross_hist.iter_mut()) {
             let [i, j] = fr.pairs[k as usize];
             let c = &fr.coef[k as usize];
-            if let Some(f) =
-                pair2::<TAN, DASH>(fr, kin, i as usize, j as usize, c, &mut h[PLANAR_SLIP])
-            {
+            let ijk = (i as usize, j as usize, k as usize);
+            if let Some(f) = pair2::<TAN, DASH, MIX>(fr, kin, ijk, c, &mut h[PLANAR_SLIP]) {
                 let lj = j as usize - base;
                 sf[lj][0] -= f[0];
                 sf[lj][1] -= f[1];
@@ -334,9 +337,10 @@ pub(crate) fn forces<const D3: bool, const TAN: bool, const DASH: bool>(
                 }
             }
         }
-        for ((&[i, j], c), h) in pairs.iter().zip(coef).zip(b.hist.iter_mut()) {
+        for (n, ((&[i, j], c), h)) in pairs.iter().zip(coef).zip(b.hist.iter_mut()).enumerate() {
             let (i, j) = (i as usize, j as usize);
-            if let Some(f) = pair2::<TAN, DASH>(fr, kin, i, j, c, &mut h[PLANAR_SLIP]) {
+            let ijk = (i, j, b.pair_base + n);
+            if let Some(f) = pair2::<TAN, DASH, MIX>(fr, kin, ijk, c, &mut h[PLANAR_SLIP]) {
                 let li = i - base;
                 sf[li][0] += f[0];
                 sf[li][1] += f[1];
@@ -363,7 +367,7 @@ pub(crate) fn forces<const D3: bool, const TAN: bool, const DASH: bool>(
 /// `ω += α h_close` (velocity Verlet's closing half kick; 0 for Euler); then, if `next`
 /// is given, the next kick and drift, and what that drift found ([`DriftCheck::CLEAN`]
 /// without `next`).
-pub(crate) fn finish<const D3: bool, const TAN: bool, const DASH: bool>(
+pub(crate) fn finish<const D3: bool, const TAN: bool, const DASH: bool, const MIX: bool>(
     fr: &Frame,
     b: &mut Block,
     kin: &mut impl Kin,
@@ -373,8 +377,8 @@ pub(crate) fn finish<const D3: bool, const TAN: bool, const DASH: bool>(
 ) -> DriftCheck {
     // Monomorphised on the kick: a run-time test in the loop measured slower.
     match next {
-        Some(k) => finish_k::<D3, TAN, DASH, true>(fr, b, kin, h_close, k, store),
-        None => finish_k::<D3, TAN, DASH, false>(fr, b, kin, h_close, k_none(), store),
+        Some(k) => finish_k::<D3, TAN, DASH, MIX, true>(fr, b, kin, h_close, k, store),
+        None => finish_k::<D3, TAN, DASH, MIX, false>(fr, b, kin, h_close, k_none(), store),
     }
 }
 
@@ -387,7 +391,13 @@ fn k_none() -> Kick {
 }
 
 /// [`finish`] with the next kick's presence a compile-time constant.
-fn finish_k<const D3: bool, const TAN: bool, const DASH: bool, const KICK: bool>(
+fn finish_k<
+    const D3: bool,
+    const TAN: bool,
+    const DASH: bool,
+    const MIX: bool,
+    const KICK: bool,
+>(
     fr: &Frame,
     b: &mut Block,
     kin: &mut impl Kin,
@@ -408,9 +418,10 @@ fn finish_k<const D3: bool, const TAN: bool, const DASH: bool, const KICK: bool>
             let wall = &fr.walls[wi];
             let hw = &mut b.wall_hist[l * stride + wi];
             if D3 {
-                wall3::<TAN, DASH>(fr, kin, (i, ri), wall, hw, &mut f, &mut t);
+                wall3::<TAN, DASH, MIX>(fr, kin, (i, ri), wall, hw, &mut f, &mut t);
             } else {
-                wall2::<TAN, DASH>(fr, kin, (i, ri), wall, &mut hw[PLANAR_SLIP], &mut f, &mut t);
+                let hw = &mut hw[PLANAR_SLIP];
+                wall2::<TAN, DASH, MIX>(fr, kin, (i, ri), wall, hw, &mut f, &mut t);
             }
         }
         if store {
@@ -454,10 +465,17 @@ fn take_pair_sums<const D3: bool>(fr: &Frame, b: &mut Block, l: usize) -> ([f64;
     (f, t)
 }
 
+/// Contact `k`'s friction coefficient from `mu` (by pair, or by particle for walls)
+/// with `MIX`; without, 0 and nothing read (the kernels take the law's).
+#[inline(always)]
+fn friction<const MIX: bool>(mu: &[f64], k: usize) -> f64 {
+    if MIX { mu[k] } else { 0.0 }
+}
+
 /// The 3D contact of particle `i` (radius `ri`) with `wall`, added to `f` and `t`, or its history
 /// `hw` cleared if they do not touch.
 #[inline(always)]
-fn wall3<const TAN: bool, const DASH: bool>(
+fn wall3<const TAN: bool, const DASH: bool, const MIX: bool>(
     fr: &Frame,
     kin: &mut impl Kin,
     (i, ri): (usize, f64),
@@ -476,8 +494,8 @@ fn wall3<const TAN: bool, const DASH: bool>(
     }
     let w = [ri * a[WX], ri * a[WY], ri * a[WZ]];
     let v = [a[VX], a[VY], a[VZ]];
-    let (wf, wa) =
-        contact3::<TAN, DASH>(&fr.model, &fr.wall_coef[i], ri - dist, n, v, w, fr.dt, hw);
+    let cf = (&fr.wall_coef[i], friction::<MIX>(fr.wall_mu, i));
+    let (wf, wa) = contact3::<TAN, DASH, MIX>(&fr.model, cf, ri - dist, n, v, w, fr.dt, hw);
     for q in 0..3 {
         f[q] += wf[q];
         if TAN {
@@ -489,7 +507,7 @@ fn wall3<const TAN: bool, const DASH: bool>(
 /// The planar contact of particle `i` (radius `ri`) with `wall`, added to `f` and `t`, or its history
 /// `hw` cleared if they do not touch.
 #[inline(always)]
-fn wall2<const TAN: bool, const DASH: bool>(
+fn wall2<const TAN: bool, const DASH: bool, const MIX: bool>(
     fr: &Frame,
     kin: &mut impl Kin,
     (i, ri): (usize, f64),
@@ -506,9 +524,9 @@ fn wall2<const TAN: bool, const DASH: bool>(
         *hw = 0.0;
         return;
     }
-    let (wf, wa) = contact2::<TAN, DASH>(
+    let (wf, wa) = contact2::<TAN, DASH, MIX>(
         &fr.model,
-        &fr.wall_coef[i],
+        (&fr.wall_coef[i], friction::<MIX>(fr.wall_mu, i)),
         ri - dist,
         n,
         [a[VX], a[VY]],

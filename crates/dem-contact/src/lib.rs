@@ -12,7 +12,9 @@
 //! [`ContactLaw`] (a law as written in a scene file; [`ContactLaw::seed`] is the seed
 //! paper's) prepared into a [`ContactModel`], [`WorldSettings`] ([`Dimension`],
 //! [`Integrator`], gravity, skin), and [`World`], which owns them all and advances them
-//! ([`World::step`], [`World::advance`]; [`World::state`] for checkpoints). [`bed`]
+//! ([`World::step`], [`World::advance`]; [`World::state`] for checkpoints). Particles of
+//! several species may have a contact law per pair of species ([`SpeciesContacts`],
+//! [`World::try_new_with_species`]; LIGGGHTS's per-atom-type-pair properties). [`bed`]
 //! prepares and measures the seed's packed bed. Errors are [`DemError`]s.
 //!
 //! ```
@@ -63,12 +65,14 @@ mod law;
 mod neighbours;
 mod particles;
 mod slot;
+mod species;
 mod terms;
 mod wall;
 mod world;
 
 pub use law::{ContactLaw, ContactModel, HertzMindlin, LinearSpringDashpot, damping_ratio};
 pub use particles::Particles;
+pub use species::{PairLaw, SpeciesContacts};
 pub use terms::ContactTerms;
 pub use wall::Wall;
 pub use world::{Dimension, Integrator, World, WorldSettings, WorldState};
@@ -137,6 +141,14 @@ pub enum DemError {
         limit: f64,
         /// The shortest binary collision time.
         t_c: f64,
+    },
+    /// A contact law of a pair of species that cannot be used.
+    #[error("species pair {species:?}: {problem}")]
+    SpeciesPair {
+        /// The two species.
+        species: [u16; 2],
+        /// What is wrong.
+        problem: String,
     },
     /// A particle's state became non-finite.
     #[error("particle {index} (id {id}) has a non-finite {what} at step {step}")]

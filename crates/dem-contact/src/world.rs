@@ -15,7 +15,8 @@ use crate::kernel::{DriftCheck, Kick, Records};
 use crate::law::ContactModel;
 use crate::neighbours::{NeighbourList, RebuildSpare};
 use crate::slot::{coef::Coef, planar, spatial};
-use crate::{ContactTerms, DemError, Par, Particles, Wall};
+use crate::species::PairTable;
+use crate::{ContactTerms, DemError, Par, Particles, SpeciesContacts, Wall};
 use partition::Partition;
 use schedule::Plan;
 pub use settings::{Dimension, Integrator, WorldSettings};
@@ -27,6 +28,13 @@ pub struct World {
     p: Particles,
     walls: Vec<Wall>,
     model: ContactModel,
+    /// The laws of the pairs of species, in a world built with species
+    /// ([`World::try_new_with_species`]); `None`: `model` for every contact.
+    pairs: Option<PairTable>,
+    /// With `pairs`, the friction coefficient of each neighbour pair (in the list's
+    /// order) and of each particle against the walls; empty without.
+    pair_mu: Vec<f64>,
+    wall_mu: Vec<f64>,
     /// The terms of the law the kernels compute (see [`ContactTerms`]).
     terms: ContactTerms,
     settings: WorldSettings,
@@ -83,12 +91,39 @@ impl World {
         walls: Vec<Wall>,
         settings: WorldSettings,
     ) -> Result<Self, DemError> {
+        Self::build(p, walls, settings, None)
+    }
+
+    /// As [`World::try_new`], for particles of several species whose pairs have their
+    /// own contact laws (`species`, see [`SpeciesContacts`]): the contact of a particle
+    /// of species `a` with one of `b` follows the law of the pair `(a, b)`, and its
+    /// contact with a wall that of `(a, a)`. The time step limits come from the
+    /// shortest collision time over every pair of species present and their walls.
+    /// Refuses, besides what `try_new` refuses, a particle id without a species, a pair
+    /// given twice, and a pair law of another kind than `settings.law` or out of range
+    /// ([`DemError::SpeciesPair`]).
+    pub fn try_new_with_species(
+        p: Particles,
+        walls: Vec<Wall>,
+        settings: WorldSettings,
+        species: &SpeciesContacts,
+    ) -> Result<Self, DemError> {
+        let table = PairTable::new(&settings.law, species, &p)?;
+        Self::build(p, walls, settings, Some(table))
+    }
+
+    fn build(
+        p: Particles,
+        walls: Vec<Wall>,
+        settings: WorldSettings,
+        pairs: Option<PairTable>,
+    ) -> Result<Self, DemError> {
         let model = settings.law.prepare()?;
         check_settings(&settings)?;
         check_particles(&p)?;
         let walls = active_walls(walls, settings.dimension)?;
         check_outside_walls(&p, &walls)?;
-        let mut world = Self::assemble(p, walls, model, settings);
+        let mut world = Self::assemble(p, walls, model, settings, pairs);
         world.dt = world.suggested_dt(20.0);
         world.fill_kin();
         world.rebuild();
@@ -102,9 +137,19 @@ impl World {
         walls: Vec<Wall>,
         model: ContactModel,
         settings: WorldSettings,
+        pairs: Option<PairTable>,
     ) -> Self {
         let r_max = p.radius.iter().copied().fold(0.0, f64::max);
-        let t_c = shortest_collision_time(&model, &p);
+        let (t_c, terms) = match &pairs {
+            None => (
+                shortest_collision_time(&model, &p),
+                ContactTerms::needed(&model, settings.dimension),
+            ),
+            Some(t) => (
+                t.shortest_collision_time(&p),
+                t.needed_terms(settings.dimension),
+            ),
+        };
         Self {
             wall_hist: vec![[0.0; 3]; p.len() * walls.len().max(1)],
             wall_hist_spare: Vec::new(),
@@ -113,7 +158,10 @@ impl World {
             p,
             walls,
             model,
-            terms: ContactTerms::needed(&model, settings.dimension),
+            pairs,
+            pair_mu: Vec::new(),
+            wall_mu: Vec::new(),
+            terms,
             settings,
             nl: NeighbourList::new(settings.skin_fraction * 2.0 * r_max),
             kin2: Records::default(),
@@ -197,6 +245,7 @@ impl World {
 
     /// Shortest binary collision time over the particle sizes present and walls (s):
     /// the linear law's damped half period, or the Hertz duration at 10 m/s impact.
+    /// With species, the shortest over every pair of species present.
     #[must_use]
     pub fn collision_time(&self) -> f64 {
         self.t_c
@@ -427,6 +476,20 @@ impl World {
 
     /// Per-pair and per-particle constants, in the order of the last build.
     fn refresh_constants(&mut self) {
+        if self.pairs.is_some() {
+            self.refresh_pair_constants();
+        } else {
+            self.refresh_one_law_constants();
+        }
+        self.inv_mass.clear();
+        self.inv_mass.extend(self.p.mass.iter().map(|m| 1.0 / m));
+        self.inv_inertia.clear();
+        self.inv_inertia
+            .extend((0..self.p.len()).map(|i| 1.0 / self.p.inertia(i)));
+    }
+
+    /// The contact constants of a world of one law.
+    fn refresh_one_law_constants(&mut self) {
         let p = &self.p;
         let model = self.model;
         self.nl.coef.clear();
@@ -439,11 +502,62 @@ impl World {
         self.wall_coef.clear();
         self.wall_coef
             .extend((0..p.len()).map(|i| model.pair_coefficients(p.mass[i], p.radius[i])));
-        self.inv_mass.clear();
-        self.inv_mass.extend(p.mass.iter().map(|m| 1.0 / m));
-        self.inv_inertia.clear();
-        self.inv_inertia
-            .extend((0..p.len()).map(|i| 1.0 / p.inertia(i)));
+    }
+
+    /// The contact constants of a world with species: each pair's and each wall
+    /// contact's from its own law, with their friction coefficients.
+    fn refresh_pair_constants(&mut self) {
+        let (p, Some(table)) = (&self.p, &self.pairs) else {
+            return;
+        };
+        self.nl.coef.clear();
+        self.nl.coef.extend(self.nl.pairs.iter().map(|&[i, j]| {
+            let (i, j) = (i as usize, j as usize);
+            let m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+            let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
+            table.pair_model(p, i, j).pair_coefficients(m_eff, r_eff)
+        }));
+        self.wall_coef.clear();
+        self.wall_coef.extend((0..p.len()).map(|i| {
+            table
+                .wall_model(p, i)
+                .pair_coefficients(p.mass[i], p.radius[i])
+        }));
+        self.refresh_friction();
+    }
+
+    /// With species, the friction coefficient of each pair and wall contact, in the
+    /// order of the last build.
+    fn refresh_friction(&mut self) {
+        let (p, Some(table)) = (&self.p, &self.pairs) else {
+            return;
+        };
+        self.pair_mu.clear();
+        self.pair_mu.extend(
+            self.nl
+                .pairs
+                .iter()
+                .map(|&[i, j]| table.pair_model(p, i as usize, j as usize).friction()),
+        );
+        self.wall_mu.clear();
+        self.wall_mu
+            .extend((0..p.len()).map(|i| table.wall_model(p, i).friction()));
+    }
+
+    /// The law between particles `i` and `j` (indices in the world's current order).
+    fn pair_model(&self, i: usize, j: usize) -> &ContactModel {
+        match &self.pairs {
+            None => &self.model,
+            Some(t) => t.pair_model(&self.p, i, j),
+        }
+    }
+
+    /// The law of particle `i` against the walls.
+    fn wall_model(&self, i: usize) -> &ContactModel {
+        match &self.pairs {
+            None => &self.model,
+            Some(t) => t.wall_model(&self.p, i),
+        }
     }
 
     /// The walls each particle may touch before the next build.

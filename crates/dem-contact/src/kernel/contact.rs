@@ -10,12 +10,14 @@ use crate::slot::coef::Coef;
 /// tangential history `xi` (rotated into the current tangent plane, length kept) and
 /// returns the force on the first body and `n × F_t`. Without `TAN` the tangential
 /// force is zero and `xi` untouched; without `DASH` the dashpots are left out (see
-/// [`ContactTerms`](crate::ContactTerms)).
+/// [`ContactTerms`](crate::ContactTerms)). `(coef, mu)`: the contact's constants and,
+/// with `MIX` (a world with species pairs), its friction coefficient; without `MIX`
+/// the friction is the law's and `mu` is not read.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(super) fn contact3<const TAN: bool, const DASH: bool>(
+pub(super) fn contact3<const TAN: bool, const DASH: bool, const MIX: bool>(
     model: &ContactModel,
-    coef: &Coef,
+    (coef, mu): (&Coef, f64),
     delta: f64,
     n: [f64; 3],
     rel: [f64; 3],
@@ -59,7 +61,8 @@ pub(super) fn contact3<const TAN: bool, const DASH: bool>(
         }
     }
     let ft2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
-    let limit = resp.mu * resp.f_n.max(0.0);
+    let mu = if MIX { mu } else { resp.mu };
+    let limit = mu * resp.f_n.max(0.0);
     if ft2 > limit * limit {
         let s = limit / ft2.sqrt();
         for q in 0..3 {
@@ -89,13 +92,13 @@ pub(super) fn contact3<const TAN: bool, const DASH: bool>(
 /// rotation about z only (`wz = R_1 ω_1z + R_2 ω_2z`). The tangent is `t = (−n_y, n_x)`
 /// and the tangential history is the scalar `s` along it, which follows the contact as
 /// it rotates (the 2D form of the 3D projection). Returns the force on the first body
-/// and the z component of `n × F_t`, which is `F_t` itself. `TAN` and `DASH` as for
-/// [`contact3`].
+/// and the z component of `n × F_t`, which is `F_t` itself. `TAN`, `DASH`, `MIX` and
+/// `(coef, mu)` as for [`contact3`].
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(super) fn contact2<const TAN: bool, const DASH: bool>(
+pub(super) fn contact2<const TAN: bool, const DASH: bool, const MIX: bool>(
     model: &ContactModel,
-    coef: &Coef,
+    (coef, mu): (&Coef, f64),
     delta: f64,
     n: [f64; 2],
     rel: [f64; 2],
@@ -115,7 +118,8 @@ pub(super) fn contact2<const TAN: bool, const DASH: bool>(
     if DASH {
         ft -= resp.c_t * v_t;
     }
-    let limit = resp.mu * resp.f_n.max(0.0);
+    let mu = if MIX { mu } else { resp.mu };
+    let limit = mu * resp.f_n.max(0.0);
     if ft.abs() > limit {
         ft = limit.copysign(ft);
         let spring = if DASH { ft + resp.c_t * v_t } else { ft };

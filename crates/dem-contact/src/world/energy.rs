@@ -16,14 +16,14 @@ impl World {
             let delta = self.pair_overlap(i, j);
             if delta > 0.0 {
                 let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
-                e += self.model.normal_energy(delta, r_eff);
+                e += self.pair_model(i, j).normal_energy(delta, r_eff);
             }
         }
         for i in 0..p.len() {
             for w in &self.walls {
                 let delta = p.radius[i] - w.distance(p.pos[i]);
                 if delta > 0.0 {
-                    e += self.model.normal_energy(delta, p.radius[i]);
+                    e += self.wall_model(i).normal_energy(delta, p.radius[i]);
                 }
             }
         }

@@ -37,20 +37,27 @@ impl Phase {
     fn run<const D3: bool>(self, fr: &Frame, b: &mut Block, kin: &mut impl Kin) -> DriftCheck {
         // The law's terms are chosen once per world and compiled into the kernels: only
         // the combinations `ContactTerms::needed` can give (3D always has the
-        // tangential terms).
-        let dash = fr.terms.dashpot;
-        match (D3, fr.terms.tangential, dash) {
-            (true, _, true) => self.run_terms::<true, true, true>(fr, b, kin),
-            (true, _, false) => self.run_terms::<true, true, false>(fr, b, kin),
-            (false, true, true) => self.run_terms::<false, true, true>(fr, b, kin),
-            (false, true, false) => self.run_terms::<false, true, false>(fr, b, kin),
-            (false, false, true) => self.run_terms::<false, false, true>(fr, b, kin),
-            (false, false, false) => self.run_terms::<false, false, false>(fr, b, kin),
+        // tangential terms). A world with species reads each contact's friction from
+        // its own array (`MIX`); without the tangential terms friction is not read, and
+        // every other constant is per contact in either world.
+        let (dash, mix) = (fr.terms.dashpot, fr.mixed && fr.terms.tangential);
+        match (D3, fr.terms.tangential, dash, mix) {
+            (true, _, true, false) => self.run_terms::<true, true, true, false>(fr, b, kin),
+            (true, _, true, true) => self.run_terms::<true, true, true, true>(fr, b, kin),
+            (true, _, false, false) => self.run_terms::<true, true, false, false>(fr, b, kin),
+            (true, _, false, true) => self.run_terms::<true, true, false, true>(fr, b, kin),
+            (false, true, true, false) => self.run_terms::<false, true, true, false>(fr, b, kin),
+            (false, true, true, true) => self.run_terms::<false, true, true, true>(fr, b, kin),
+            (false, true, false, false) => self.run_terms::<false, true, false, false>(fr, b, kin),
+            (false, true, false, true) => self.run_terms::<false, true, false, true>(fr, b, kin),
+            (false, false, true, _) => self.run_terms::<false, false, true, false>(fr, b, kin),
+            (false, false, false, _) => self.run_terms::<false, false, false, false>(fr, b, kin),
         }
     }
 
-    /// [`Phase::run`] with the law's terms compile-time constants.
-    fn run_terms<const D3: bool, const TAN: bool, const DASH: bool>(
+    /// [`Phase::run`] with the law's terms (and whether friction is per contact)
+    /// compile-time constants.
+    fn run_terms<const D3: bool, const TAN: bool, const DASH: bool, const MIX: bool>(
         self,
         fr: &Frame,
         b: &mut Block,
@@ -63,8 +70,8 @@ impl Phase {
                 next,
                 store,
             } => {
-                kernel::forces::<D3, TAN, DASH>(fr, b, kin);
-                kernel::finish::<D3, TAN, DASH>(fr, b, kin, h_close, next, store)
+                kernel::forces::<D3, TAN, DASH, MIX>(fr, b, kin);
+                kernel::finish::<D3, TAN, DASH, MIX>(fr, b, kin, h_close, next, store)
             }
         }
     }
@@ -520,6 +527,9 @@ impl World {
             coef: &self.nl.coef,
             model: self.model,
             terms: self.terms,
+            mixed: self.pairs.is_some(),
+            pair_mu: &self.pair_mu,
+            wall_mu: &self.wall_mu,
             dt: self.dt,
             gravity: self.settings.gravity,
             walls: &self.walls,

@@ -100,6 +100,7 @@ impl World {
         self.dt = dt;
         self.steps = steps;
         self.part = Partition::default();
+        self.refresh_friction();
         Ok(())
     }
 
