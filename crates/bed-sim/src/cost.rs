@@ -152,23 +152,36 @@ impl Scene {
         }
     }
 
-    /// The DEM step target `t_c / steps_per_collision` (s), `t_c` the binary collision
-    /// time of two of the scene's smallest particles (of each species, the lightest) at
-    /// 10 m/s (for Hertz–Mindlin, which depends on the speed).
+    /// The DEM step target `t_c / steps_per_collision` (s), `t_c` the shortest binary
+    /// collision time at 10 m/s (for Hertz–Mindlin, which depends on the speed) over the
+    /// pairs of species, each with its own law (`[[contact.pairs]]`), of the lightest
+    /// particle of each species, and of those particles against a wall.
     pub(crate) fn dem_dt_target(&self) -> f64 {
-        let (Ok(species), Ok(model)) = (self.species(), self.contact.prepare()) else {
+        let Ok(species) = self.species() else {
             return f64::NAN;
         };
-        let t_c = species
+        let smallest: Vec<(f64, f64)> = species
             .iter()
             .map(|s| {
                 let r = 0.5 * s.d_min();
-                let m = s.density * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
-                model
-                    .collision_time(0.5 * m, 0.5 * r, 10.0)
-                    .min(model.collision_time(m, r, 10.0))
+                (s.density * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3), r)
             })
-            .fold(f64::INFINITY, f64::min);
+            .collect();
+        let mut t_c = f64::INFINITY;
+        for (a, &(m, r)) in smallest.iter().enumerate() {
+            for (b, &(mb, rb)) in smallest.iter().enumerate().skip(a) {
+                let Some(model) = self.pair_law(a, b).ok().and_then(|l| l.prepare().ok()) else {
+                    return f64::NAN;
+                };
+                t_c = t_c.min(if a == b {
+                    model
+                        .collision_time(0.5 * m, 0.5 * r, 10.0)
+                        .min(model.collision_time(m, r, 10.0))
+                } else {
+                    model.collision_time(m * mb / (m + mb), r * rb / (r + rb), 10.0)
+                });
+            }
+        }
         t_c / self.dem.steps_per_collision
     }
 }
@@ -250,7 +263,7 @@ mod tests {
         );
         // A stiff spring: a thousand times more DEM steps.
         let mut k = s.clone();
-        if let dem_contact::ContactLaw::Linear(l) = &mut k.contact {
+        if let dem_contact::ContactLaw::Linear(l) = &mut k.contact.law {
             l.k_n = 1e12;
         }
         assert!(k.cost().check(&LIMITS).is_err());

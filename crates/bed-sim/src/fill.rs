@@ -75,20 +75,10 @@ impl InitialFill {
     /// with none; a bed's segregation over time.
     #[must_use]
     pub fn mean_heights(&self, p: &Particles, n_species: usize) -> Vec<f64> {
-        let mut sum = vec![0.0; n_species];
-        let mut n = vec![0usize; n_species];
-        for (x, &id) in p.pos.iter().zip(&p.id) {
-            if let Some(&k) = self.species.get(id as usize)
-                && k < n_species
-            {
-                sum[k] += x[1];
-                n[k] += 1;
-            }
-        }
-        sum.iter()
-            .zip(&n)
-            .map(|(s, &c)| if c == 0 { f64::NAN } else { s / c as f64 })
-            .collect()
+        let mut mean = vec![0.0; n_species];
+        let mut count = vec![0usize; n_species];
+        crate::species_log::mean_heights(p, &self.species, &mut mean, &mut count);
+        mean
     }
 }
 
@@ -133,15 +123,8 @@ impl Scene {
         self.validate()?;
         let species = self.species()?;
         let n = self.particle_count() as usize;
-        let counts = self.species_counts(&species)?;
         let seed = self.particles.seed;
-        let mut of = Vec::with_capacity(n);
-        for (k, &c) in counts.iter().enumerate() {
-            of.extend(std::iter::repeat_n(k, c as usize));
-        }
-        if species.len() > 1 {
-            shuffle(&mut of, &mut Uniform(seed ^ SPECIES_STREAM));
-        }
+        let of = self.species_of(&species)?;
         let mut sizes = Uniform(seed ^ SIZE_STREAM);
         let diameters: Vec<f64> = of
             .iter()
@@ -165,6 +148,26 @@ impl Scene {
             particles,
             species: of,
         })
+    }
+
+    /// The species of each particle of the fill, by id: indices into
+    /// [`Scene::species`], drawn from `particles.seed` as [`Scene::initial_fill`] draws
+    /// them ([`InitialFill::species`]), without placing the particles.
+    pub fn particle_species(&self) -> Result<Vec<usize>, SceneError> {
+        self.species_of(&self.species()?)
+    }
+
+    /// [`Scene::particle_species`] for the scene's resolved `species`.
+    fn species_of(&self, species: &[Species]) -> Result<Vec<usize>, SceneError> {
+        let counts = self.species_counts(species)?;
+        let mut of = Vec::with_capacity(self.particle_count() as usize);
+        for (k, &c) in counts.iter().enumerate() {
+            of.extend(std::iter::repeat_n(k, c as usize));
+        }
+        if species.len() > 1 {
+            shuffle(&mut of, &mut Uniform(self.particles.seed ^ SPECIES_STREAM));
+        }
+        Ok(of)
     }
 
     /// Particles per species: the counts, or the fractions of the fill (by number, or

@@ -13,6 +13,9 @@ pub const PRESSURE_DROP: &str = "pressure_drop.csv";
 pub const DIAGNOSTICS: &str = "diagnostics.csv";
 /// The gas probes' samples (`output.probes`), when the scene has any.
 pub const PROBES: &str = "probes.csv";
+/// `t_s` and each species' mean particle height, beside `diagnostics.csv`, when the
+/// scene has several species.
+pub const SPECIES: &str = "species.csv";
 /// The checkpoint `fluidbed run --resume` continues from.
 pub const CHECKPOINT: &str = "checkpoint.bin";
 /// The particles at the end.
@@ -34,11 +37,12 @@ pub const REPORT_DIR: &str = "report";
 
 /// Every file or folder a run (or its report) may leave, including the temporary
 /// files of atomic writes.
-pub const RUN_FILES: [&str; 22] = [
+pub const RUN_FILES: [&str; 23] = [
     SCENE,
     PRESSURE_DROP,
     DIAGNOSTICS,
     PROBES,
+    SPECIES,
     CHECKPOINT,
     "checkpoint.tmp",
     FINAL_PARTICLES,

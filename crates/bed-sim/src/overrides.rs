@@ -71,7 +71,7 @@ impl Scene {
         if let Some(t) = o.t_startup {
             doc.time.t_startup = t;
         }
-        set_contact(&mut doc.contact, o)?;
+        set_contact(&mut doc.contact.law, o)?;
         // Validated once, with the named overrides and the keys together.
         doc.with_keys(&o.set)
     }

@@ -9,6 +9,7 @@ use crate::io::{
 };
 use crate::layout::{self, CHECKPOINT, DIAGNOSTICS, PRESSURE_DROP, SCENE};
 use crate::ledger::{Ledger, RunRecord, Tally};
+use crate::species_log::SpeciesLog;
 use crate::vtk::{write_gas_vti, write_particles_vtp, write_pvd};
 use crate::{Diagnostics, Scene, SimError, Simulation, in_id_order};
 use dem_contact::{Par, Particles};
@@ -32,13 +33,16 @@ struct Logs {
     diag: CsvLog,
     /// `probes.csv`, when the scene has probes.
     probes: Option<CsvLog>,
+    /// `species.csv`, when the scene has several species.
+    species: Option<SpeciesLog>,
 }
 
 impl Logs {
     fn flush(&mut self) -> Result<(), SimError> {
         self.dp.flush()?;
         self.diag.flush()?;
-        self.probes.as_mut().map_or(Ok(()), CsvLog::flush)
+        self.probes.as_mut().map_or(Ok(()), CsvLog::flush)?;
+        self.species.as_mut().map_or(Ok(()), SpeciesLog::flush)
     }
 
     /// Bytes written of each log (0 for no probes).
@@ -79,7 +83,8 @@ const DIAG_HEADER: &str =
 
 /// Runs `scene` from the packed `bed` to `scene.time.t_end`. With `out` (a folder
 /// prepared by [`layout::prepare_out_dir`]), writes `scene.toml`, `pressure_drop.csv`
-/// (`t_s,dp_pa`, every fluid step), `diagnostics.csv`, ParaView snapshots (`vtk/`,
+/// (`t_s,dp_pa`, every fluid step), `diagnostics.csv` (and `species.csv` for several
+/// species), ParaView snapshots (`vtk/`,
 /// `particles.pvd`, `gas.pvd`), checkpoints (`checkpoint.bin`, the first at t = 0),
 /// `final_particles.csv` and `summary.json`; rows are flushed whole as the run goes and
 /// on an error. `progress` sees every step.
@@ -132,6 +137,7 @@ pub fn run_scene(
                 dp: CsvLog::create(&dir.join(PRESSURE_DROP), DP_HEADER)?,
                 diag: CsvLog::create(&dir.join(DIAGNOSTICS), DIAG_HEADER)?,
                 probes,
+                species: SpeciesLog::create(dir, scene)?,
             };
             // A checkpoint at t = 0, so a run killed at any moment can be resumed.
             checkpoint(dir, scene, &sim, &mut logs, &mut prog, 0.0)?;
@@ -196,6 +202,7 @@ pub fn resume_run(
         fmt,
         DIAG_HEADER,
     )?;
+    let species_len = SpeciesLog::resumable_length(dir, &scene, diag_rows, t_diag, fmt)?;
     let probes_path = dir.join(layout::PROBES);
     if !scene.output.probes.is_empty() {
         let every = scene.output.probe_every;
@@ -222,6 +229,10 @@ pub fn resume_run(
         dp: CsvLog::resume(&dp_path, body.progress.csv_len[0])?,
         diag: CsvLog::resume(&diag_path, body.progress.csv_len[1])?,
         probes,
+        species: match species_len {
+            Some(len) => Some(SpeciesLog::resume(dir, &scene, len)?),
+            None => None,
+        },
     };
     write_atomic(&dir.join(SCENE), scene.to_toml())?;
     match std::fs::remove_file(dir.join(layout::SUMMARY)) {
@@ -262,7 +273,7 @@ fn check_folder_scene(dir: &Path, ck_scene: &Scene) -> Result<(), SimError> {
 
 /// Checks that `path` holds, in its first `len` bytes, `header` and then exactly `rows`
 /// whole numeric rows, the last of time `t` as written with `decimals`; returns the rows.
-fn check_csv_prefix(
+pub(crate) fn check_csv_prefix(
     path: &Path,
     len: u64,
     rows: u64,
@@ -421,6 +432,9 @@ fn drive(
                     d.mass_residual,
                     d.particles_outside_grid
                 ));
+                if let Some(sl) = l.species.as_mut() {
+                    sl.row(d.t, decimals, sim.world().particles());
+                }
             }
             if let Some(pl) = l.probes.as_mut()
                 && k.is_multiple_of(scene.output.probe_every)

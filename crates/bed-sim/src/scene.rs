@@ -37,8 +37,9 @@ pub struct Scene {
     pub inlets: Vec<InletSpec>,
     /// The particles and their start lattice.
     pub particles: ParticleSpec,
-    /// The contact law (particle–particle and particle–wall).
-    pub contact: ContactLaw,
+    /// The contact law (particle–particle and particle–wall), and the pairs of species
+    /// with their own parameters (`[[contact.pairs]]`).
+    pub contact: crate::ContactSpec,
     /// DEM numerics.
     pub dem: DemSpec,
     /// Gas–particle coupling.
@@ -413,7 +414,7 @@ impl Default for Scene {
                 spacing_y: Some(0.9 / 80.0),
                 ..ParticleSpec::from_lattice(&dem_contact::bed::Lattice::seed_bed())
             },
-            contact: ContactLaw::seed(),
+            contact: ContactLaw::seed().into(),
             dem: DemSpec {
                 dimension: Dimension::Planar,
                 integrator: Integrator::VelocityVerlet,
@@ -674,15 +675,16 @@ impl Scene {
     }
 
     /// A hash of everything that shapes the packed bed (container, particles, contact
-    /// law, DEM numerics, preparation, and gravity when not the default), to key the
-    /// prepared bed file. The default gravity is left out of the hash so that the beds
-    /// prepared before gravity was a scene key keep their names.
+    /// law, DEM numerics, preparation, the contact pairs of species when there are any,
+    /// and gravity when not the default), to key the prepared bed file. The default
+    /// gravity and an empty list of pairs are left out of the hash so that the beds
+    /// prepared before these were scene keys keep their names.
     #[must_use]
     pub fn bed_key(&self) -> String {
         let mut shaping = serde_json::to_string(&(
             self.bed,
             &self.particles,
-            self.contact,
+            self.contact.law,
             self.dem,
             PreparationShape {
                 ke_threshold: self.preparation.ke_threshold,
@@ -691,6 +693,9 @@ impl Scene {
             },
         ))
         .expect("serialises");
+        if !self.contact.pairs.is_empty() {
+            shaping += &serde_json::to_string(&self.contact.pairs).expect("serialises");
+        }
         if self.gravity != DEFAULT_GRAVITY {
             shaping += &serde_json::to_string(&self.gravity).expect("serialises");
         }

@@ -79,7 +79,7 @@ pub struct PreparedBed {
 }
 
 fn world_settings(scene: &Scene) -> WorldSettings {
-    let mut s = WorldSettings::new(scene.contact, scene.dem.dimension)
+    let mut s = WorldSettings::new(scene.contact.law, scene.dem.dimension)
         .with_integrator(scene.dem.integrator)
         .with_gravity(scene.gravity);
     s.skin_fraction = scene.dem.skin_fraction;
@@ -106,7 +106,8 @@ fn set_dem_dt(world: &mut World, scene: &Scene) -> Result<usize, SimError> {
 /// the random insertion) falls with no gas until settled.
 pub fn prepare(scene: &Scene, par: Par) -> Result<PreparedBed, SimError> {
     let fill = scene.initial_fill()?;
-    let mut world = World::try_new(fill.particles, walls(scene), world_settings(scene))?;
+    let mut world =
+        crate::contact::new_world(scene, fill.particles, walls(scene), world_settings(scene))?;
     set_dem_dt(&mut world, scene)?;
     let pr = &scene.preparation;
     let (settle_time, settled) =
@@ -265,7 +266,8 @@ impl Simulation {
         par: Par,
     ) -> Result<Self, SimError> {
         scene.validate()?;
-        let mut world = World::try_new(packed, walls(scene), world_settings(scene))?;
+        let mut world =
+            crate::contact::new_world(scene, packed, walls(scene), world_settings(scene))?;
         let substeps = set_dem_dt(&mut world, scene)?;
         if let Some(state) = contacts {
             world.restore(state)?;

@@ -176,11 +176,12 @@ impl Scene {
         self.validate_particles()?;
         self.validate_inlets()?;
         self.validate_relaxation()?;
-        self.contact.prepare().map_err(|e| SceneError::Range {
-            key: contact_key(&self.contact),
-            value: format!("{:?}", self.contact),
+        self.contact.law.prepare().map_err(|e| SceneError::Range {
+            key: contact_key(&self.contact.law),
+            value: format!("{:?}", self.contact.law),
             allowed: e.to_string(),
         })?;
+        self.contact_pairs()?;
         self.validate_output()
     }
 

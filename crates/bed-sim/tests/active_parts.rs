@@ -15,7 +15,7 @@ fn run(law: ContactLaw) -> Summary {
     s.particles.jitter = 0.0;
     s.time.t_end = 0.005;
     s.time.t_startup = 0.0;
-    s.contact = law;
+    s.contact = law.into();
     let bed = bed_sim::PackedBed {
         particles: s.lattice().build().expect("the lattice"),
         source: "test".into(),

@@ -106,7 +106,7 @@ fn range_key(e: &SceneError) -> &'static str {
 #[test]
 fn stiff_springs_of_1e8_n_per_m_run_with_the_derived_dem_step() {
     let mut scene = small_bed(12, 6, 48.0, 0.005);
-    scene.contact = ContactLaw::Linear(LinearSpringDashpot::new(1e8, 0.9, 0.3));
+    scene.contact = ContactLaw::Linear(LinearSpringDashpot::new(1e8, 0.9, 0.3)).into();
     // Touching rows from the floor up: contacts from the first step.
     scene.particles.spacing = seed_diameter(&scene);
     scene.particles.jitter = 0.0;
@@ -140,7 +140,7 @@ fn the_dem_step_limit_refuses_fewer_than_5_steps_per_collision_and_runs_at_5() {
         sim.world().collision_time()
     };
     let k_n = 1.28e5 * (t_c_seed / 5.025e-5).powi(2);
-    scene.contact = ContactLaw::Linear(LinearSpringDashpot::new(k_n, 0.9, 0.3));
+    scene.contact = ContactLaw::Linear(LinearSpringDashpot::new(k_n, 0.9, 0.3)).into();
     let mut above = scene.clone();
     above.dem.steps_per_collision = 4.99;
     let e = above.validate().expect_err("below 5 steps per collision");
@@ -232,7 +232,7 @@ fn fine_dense_bed(mu: f64, t_end: f64) -> Scene {
     s.particles.jitter = 0.0;
     s.particles.nx = 10;
     s.particles.ny = 10;
-    s.contact = ContactLaw::Linear(LinearSpringDashpot::new(1e3, 0.9, 0.3));
+    s.contact = ContactLaw::Linear(LinearSpringDashpot::new(1e3, 0.9, 0.3)).into();
     s.inlets = vec![InletSpec::constant(0.0, 0.005, 1e-3)];
     s.time.t_end = t_end;
     s.time.t_startup = 0.0;

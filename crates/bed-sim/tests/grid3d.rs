@@ -284,7 +284,7 @@ fn a_uniform_distributor_3d_bed_above_u_mf_carries_its_weight() {
     // is a few thousand steps: the drag is held for 1e-4 s, far inside the particles'
     // relaxation time (validated), and the gas Courant number stays below 0.1.
     s.time.fluid_dt = 1e-4;
-    s.contact = match s.contact {
+    s.contact.law = match s.contact.law {
         bed_sim::ContactLaw::Linear(mut l) => {
             l.k_n = 1.28e4;
             bed_sim::ContactLaw::Linear(l)

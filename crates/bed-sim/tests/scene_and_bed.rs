@@ -84,7 +84,7 @@ fn bad_scenes_name_the_key_the_value_and_the_range() {
         "{e}"
     );
     let e = error_of(|s| {
-        if let dem_contact::ContactLaw::Linear(l) = &mut s.contact {
+        if let dem_contact::ContactLaw::Linear(l) = &mut s.contact.law {
             l.restitution = 1.5;
         }
     });
@@ -224,7 +224,7 @@ fn keys_are_set_by_their_dotted_names_and_unknown_ones_are_listed() {
     assert_eq!(s.coupling.drag, drag_correlations::DragModel::Ehkl);
     assert_eq!(s.inlet_face_velocity(0, 0.0), 30.0);
     assert_eq!(s.grid.nx, 30);
-    match s.contact {
+    match s.contact.law {
         dem_contact::ContactLaw::Linear(l) => assert_eq!(l.k_n, 1.28e6),
         _ => panic!("still linear"),
     }
@@ -255,7 +255,7 @@ fn a_prepared_bed_fluidized_with_its_contacts_keeps_its_springs() {
     s.validate().unwrap();
     let bed = prepare(&s, Par::Seq).unwrap();
     let size = [s.bed.width, s.bed.height, s.bed.thickness];
-    let settings = dem_contact::WorldSettings::new(s.contact, s.dem.dimension);
+    let settings = dem_contact::WorldSettings::new(s.contact.law, s.dem.dimension);
     let mut prepared = dem_contact::World::try_new(
         bed.state.particles().clone(),
         dem_contact::Wall::boxed([0.0; 3], size),
