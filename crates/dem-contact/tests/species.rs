@@ -348,3 +348,56 @@ fn bad_species_input_is_refused_with_the_pair_named() {
         "{short}"
     );
 }
+
+#[test]
+fn an_elastic_world_of_several_stiffnesses_conserves_its_energy() {
+    // e = 1 and mu = 0 for every pair, each of its own stiffness: kinetic, normal-spring
+    // (each contact's own k_n) and gravitational energy are conserved by velocity Verlet.
+    let elastic = |species: [u16; 2], k_n: f64| PairLaw {
+        species,
+        law: linear(k_n, 1.0, 0.0),
+    };
+    for dim in [Dimension::Planar, Dimension::Spatial] {
+        let base = linear(1e6, 1.0, 0.0);
+        let n = gas(dim, base, None).particles().len();
+        let s = SpeciesContacts {
+            species_of_id: (0..n).map(|id| (id % 2) as u16).collect(),
+            pairs: vec![
+                elastic([0, 0], 1.28e5),
+                elastic([0, 1], 5e4),
+                elastic([1, 1], 2e4),
+            ],
+        };
+        let mut w = gas(dim, base, Some(&s));
+        let energy =
+            |w: &World| w.particles().kinetic_energy() + w.elastic_energy() + w.potential_energy();
+        let e0 = energy(&w);
+        let (mut worst, mut contacts) = (0.0f64, 0);
+        for _ in 0..30 {
+            w.advance(100, Par::Seq).unwrap();
+            worst = worst.max((energy(&w) / e0 - 1.0).abs());
+            w.for_each_contact_overlap(|_, _, _| contacts += 1);
+        }
+        assert!(contacts > 0, "{dim:?}: no contact sampled");
+        assert!(
+            worst < 1e-3,
+            "{dim:?}: largest relative energy error {worst}"
+        );
+    }
+}
+
+#[test]
+fn a_world_of_several_laws_restored_from_its_state_continues_bit_for_bit() {
+    for dim in [Dimension::Planar, Dimension::Spatial] {
+        let n = gas(dim, ContactLaw::seed(), None).particles().len();
+        let s = SpeciesContacts {
+            species_of_id: (0..n).map(|id| (id % 2) as u16).collect(),
+            pairs: pair_laws(),
+        };
+        let mut original = gas(dim, ContactLaw::seed(), Some(&s));
+        original.advance(1500, Par::Seq).unwrap();
+        let mut restored = gas(dim, ContactLaw::seed(), Some(&s));
+        restored.restore(original.state()).unwrap();
+        assert_eq!(run(restored, 1500, Par::Seq), run(original, 1500, Par::Seq));
+    }
+}
