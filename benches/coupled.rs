@@ -101,7 +101,7 @@ fn bench_dem_only(c: &mut Criterion) {
     let bed = prepare(&scene, Par::Rayon).expect("the seed's bed prepares");
     let mut sim = Simulation::try_new(&scene, bed.particles.clone(), Par::Seq).expect("the scene");
     let n = sim.substeps() as u64;
-    let mut settings = WorldSettings::new(scene.contact, scene.dem.dimension)
+    let mut settings = WorldSettings::new(scene.contact.law, scene.dem.dimension)
         .with_integrator(scene.dem.integrator)
         .with_gravity(scene.gravity);
     settings.skin_fraction = scene.dem.skin_fraction;

@@ -48,6 +48,7 @@ pub mod analysis;
 mod averages;
 pub mod bed;
 mod checkpoint;
+mod contact;
 pub mod cost;
 pub mod defluidization;
 pub mod ensemble;
@@ -63,6 +64,7 @@ mod run;
 mod scene;
 mod sim;
 mod species;
+mod species_log;
 mod stability;
 pub mod sweep;
 pub mod umf;
@@ -70,6 +72,7 @@ mod validate;
 pub mod vtk;
 
 pub use averages::{FieldAverages, FieldMeans};
+pub use contact::{ContactPair, ContactSpec};
 pub use coupling::{
     CouplingError, CouplingSettings, Formulation, Interpolation, PolydisperseDrag, PorosityScheme,
 };

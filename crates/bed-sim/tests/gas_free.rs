@@ -44,7 +44,7 @@ fn a_scene_without_gas_is_the_bare_dem_bit_for_bit() {
     assert!(sim.drag_coefficients().is_empty());
     // The same world built by hand: the scene's contact law, integrator, gravity,
     // skin and walls, its step the fluid step cut as bed-sim cuts it.
-    let mut settings = WorldSettings::new(s.contact, s.dem.dimension)
+    let mut settings = WorldSettings::new(s.contact.law, s.dem.dimension)
         .with_integrator(s.dem.integrator)
         .with_gravity(s.gravity);
     settings.skin_fraction = s.dem.skin_fraction;
