@@ -221,6 +221,11 @@ pub struct GasSpec {
     /// The gas density: constant (the default) or the ideal gas law per cell.
     #[serde(default)]
     pub density_model: GasDensityModel,
+    /// The gas density given directly (kg/m³), for a constant-density gas: instead of
+    /// the ideal gas law's at `outlet_pressure`, `temperature` and `molar_mass`. Not
+    /// with `density_model = "ideal-gas"`, whose density follows the pressure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
 }
 
 /// How the scene's gas density follows from its temperature, molar mass and pressure
@@ -417,6 +422,7 @@ impl Default for Scene {
                 convection: Convection::VanLeer,
                 pressure_form: None,
                 density_model: GasDensityModel::Constant,
+                density: None,
             },
             inlets: vec![InletSpec::constant(0.07, 0.08, 48.0)],
             particles: ParticleSpec {
@@ -624,14 +630,17 @@ impl Scene {
         }
     }
 
-    /// Gas density from the ideal gas law at the outlet pressure and temperature.
+    /// Gas density (kg/m³): `gas.density` when given, else the ideal gas law's at the
+    /// outlet pressure and temperature (the ideal gas's reference density).
     #[must_use]
     pub fn gas_density(&self) -> f64 {
-        fv_gas::ideal_gas_density(
-            self.gas.outlet_pressure,
-            self.gas.temperature,
-            self.gas.molar_mass,
-        )
+        self.gas.density.unwrap_or_else(|| {
+            fv_gas::ideal_gas_density(
+                self.gas.outlet_pressure,
+                self.gas.temperature,
+                self.gas.molar_mass,
+            )
+        })
     }
 
     /// The face velocity (m/s) of inlet `k` at bed time `t`: its `velocity`, or its

@@ -243,6 +243,18 @@ impl Scene {
     }
 
     fn validate_gas_density(&self) -> Result<(), SceneError> {
+        if let Some(rho) = self.gas.density {
+            Rule::new("gas.density", rho, "kg/m^3")
+                .ge(1e-3)
+                .le(1e3)
+                .check()?;
+            return require(
+                self.gas.density_model == crate::scene::GasDensityModel::Constant,
+                "gas.density",
+                rho,
+                "only with density_model = \"constant\" (an ideal gas's density follows its pressure: give outlet_pressure, temperature and molar_mass instead)",
+            );
+        }
         let rho = self.gas_density();
         require(
             (1e-3..=1e3).contains(&rho),

@@ -89,3 +89,43 @@ fn a_restored_compressible_bed_continues_bit_for_bit() {
     }
     assert_eq!(a.state(), b.state());
 }
+
+#[test]
+fn a_density_given_directly_is_the_constant_gas_density() {
+    let text = Scene::default()
+        .to_toml()
+        .replace("[gas]\n", "[gas]\ndensity = 0.9\n");
+    let s = Scene::from_toml(&text).unwrap();
+    assert_eq!(s.gas.density, Some(0.9));
+    assert_eq!(s.gas_density(), 0.9);
+    assert_eq!(s.gas_density_model(), DensityModel::Constant { rho: 0.9 });
+    assert!(s.to_toml().contains("density = 0.9"));
+    // Not given: the ideal gas law's at the outlet, and not written.
+    let text = Scene::default().to_toml();
+    let gas = text
+        .split("[gas]\n")
+        .nth(1)
+        .unwrap()
+        .split("\n[")
+        .next()
+        .unwrap();
+    assert!(
+        gas.contains("viscosity") && !gas.contains("\ndensity ="),
+        "{gas}"
+    );
+    assert!((Scene::default().gas_density() - 1.2047).abs() < 1e-3);
+    let refused = |s: &Scene| match s.validate() {
+        Err(bed_sim::SceneError::Range { key, allowed, .. }) => (key, allowed),
+        other => panic!("expected a range error, got {other:?}"),
+    };
+    let mut ideal = s.clone();
+    ideal.gas.density_model = GasDensityModel::IdealGas;
+    let (key, allowed) = refused(&ideal);
+    assert_eq!(key, "gas.density");
+    assert!(allowed.contains("constant"), "{allowed}");
+    for bad in [0.0, -1.0, 2e3, f64::NAN] {
+        let mut b = s.clone();
+        b.gas.density = Some(bad);
+        assert_eq!(refused(&b).0, "gas.density", "{bad}");
+    }
+}
