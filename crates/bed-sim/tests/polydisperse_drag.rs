@@ -1,6 +1,6 @@
-//! The scene key `coupling.polydisperse_drag`: absent it is `own-diameter` (the scene's
-//! bits as before); `sauter-mean` with Beetstra runs a size distribution a few steps
-//! with finite values and other forces than `own-diameter`.
+//! The scene key `coupling.polydisperse_drag`: absent it is `sauter-mean`; with Beetstra
+//! it runs a size distribution a few steps with finite values and other forces than
+//! `own-diameter`.
 
 use bed_sim::{DragModel, Par, Particles, PolydisperseDrag, Scene, Simulation};
 
@@ -42,13 +42,17 @@ fn after_steps(scene: &Scene, steps: usize) -> Particles {
 
 #[test]
 fn the_key_reads_defaults_and_changes_the_drag() {
-    let plain = polydisperse(None);
+    let mean = polydisperse(None);
+    assert_eq!(
+        mean.coupling.polydisperse_drag,
+        PolydisperseDrag::SauterMean
+    );
+    assert_eq!(mean, polydisperse(Some("sauter-mean")));
+    let plain = polydisperse(Some("own-diameter"));
     assert_eq!(
         plain.coupling.polydisperse_drag,
         PolydisperseDrag::OwnDiameter
     );
-    assert_eq!(plain, polydisperse(Some("own-diameter")));
-    let mean = polydisperse(Some("sauter-mean"));
     assert_eq!(
         mean.coupling.polydisperse_drag,
         PolydisperseDrag::SauterMean

@@ -99,7 +99,6 @@ pub enum Interpolation {
 pub enum PolydisperseDrag {
     /// Every model with the particle's own diameter `2 r_i`, as if in a bed of its own
     /// size at the local porosity (exact for a monodisperse bed).
-    #[default]
     OwnDiameter,
     /// The models of [`DragModel::uses_mean_diameter`] (Beetstra, Tenneti, the
     /// Gidaspow blend) with the local Sauter mean diameter `<d>` (its `Re` and `beta`)
@@ -108,7 +107,9 @@ pub enum PolydisperseDrag {
     /// The mean at a particle is the ratio of the moments `Σ w d³` and `Σ w d²`
     /// deposited with the porosity's weights, read as the porosity is (the particle's
     /// cell, or interpolated). A bed whose radii are all equal (bit for bit) is coupled
-    /// as [`PolydisperseDrag::OwnDiameter`], the same bits and no deposition.
+    /// as [`PolydisperseDrag::OwnDiameter`], the same bits and no deposition. The
+    /// default: the models defined on a mean diameter get one.
+    #[default]
     SauterMean,
 }
 
@@ -128,7 +129,9 @@ pub struct CouplingSettings {
     /// Which momentum formulation.
     pub formulation: Formulation,
     /// Which diameter the drag takes in a polydisperse bed (scene key
-    /// `coupling.polydisperse_drag`, default `own-diameter`).
+    /// `coupling.polydisperse_drag`, default `sauter-mean`: the same bits as
+    /// `own-diameter` for a monodisperse bed and for the models that keep their own
+    /// diameter).
     #[cfg_attr(feature = "serde", serde(default))]
     pub polydisperse_drag: PolydisperseDrag,
 }
@@ -141,7 +144,7 @@ impl Default for CouplingSettings {
             eps_min: 0.3,
             interpolation: Interpolation::Linear,
             formulation: Formulation::Seed,
-            polydisperse_drag: PolydisperseDrag::OwnDiameter,
+            polydisperse_drag: PolydisperseDrag::SauterMean,
         }
     }
 }
