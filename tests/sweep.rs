@@ -346,6 +346,64 @@ fn a_killed_sweep_resumes_its_stopped_case_and_equals_its_cases_run_one_by_one()
         );
         assert!(md.contains(&format!("report/{png}.png")));
     }
+
+    // The trade against the first setting: its own row deviates by exactly nothing,
+    // the other's by the difference of the report's means over the tolerance (the
+    // larger of the reference's half-width and 1.5 % of its mean dp).
+    let trade = dir.join("trade");
+    let reference = format!("{}:0", local.display());
+    let o = fluidbed(&[
+        "trade",
+        "--reference",
+        &reference,
+        local.to_str().unwrap(),
+        "--out",
+        trade.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(trade.join("trade.csv")).unwrap();
+    let mut lines = text.lines();
+    let th: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let tc = |name: &str| th.iter().position(|h| *h == name).unwrap();
+    let trows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(trows.len(), 2);
+    let num = |r: &Vec<&str>, c: &str| r[tc(c)].parse::<f64>().unwrap();
+    assert_eq!(num(&trows[0], "dp_mean_delta"), 0.0);
+    assert_eq!(num(&trows[0], "dp_mean_ratio"), 0.0);
+    assert_eq!(trows[0][tc("dp_mean_differs")], "false");
+    let mean_of = |k: usize| rows[k][col("dp_mean_pa")].parse::<f64>().unwrap();
+    let ref_hw: f64 = rows[0][col("dp_mean_hw95_pa")].parse().unwrap();
+    let delta = mean_of(1) - mean_of(0);
+    assert!((num(&trows[1], "dp_mean_delta") - delta).abs() <= 1e-9 * delta.abs().max(1.0));
+    let tol = ref_hw.max(0.015 * mean_of(0).abs());
+    assert!((num(&trows[1], "dp_mean_tolerance") - tol).abs() <= 1e-9 * tol);
+    assert!((num(&trows[1], "dp_mean_ratio") - delta.abs() / tol).abs() <= 1e-9);
+    for r in &trows {
+        assert!(num(r, "wall_s_per_bed_s") > 0.0, "{r:?}");
+        assert!(num(r, "error_ratio") >= num(r, "dp_mean_ratio"), "{r:?}");
+        assert!(["true", "false"].contains(&r[tc("pareto")]), "{r:?}");
+    }
+    let tmd = std::fs::read_to_string(trade.join("trade.md")).unwrap();
+    assert!(
+        tmd.contains("Reference:") && tmd.contains("trade.png"),
+        "{tmd}"
+    );
+    let png = std::fs::read(trade.join("trade.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 1000);
+    let o = fluidbed(&[
+        "trade",
+        "--reference",
+        &format!("{}:7", local.display()),
+        local.to_str().unwrap(),
+        "--out",
+        trade.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("--reference") && stderr(&o).contains("2 settings"),
+        "{}",
+        stderr(&o)
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -10,6 +10,7 @@ mod run;
 mod snapshots;
 mod sweep;
 mod sweep_report;
+mod trade;
 
 use clap::{Parser, Subcommand};
 
@@ -45,6 +46,10 @@ enum Command {
     /// velocity steps down from fluidized to packed, then per step the mean and std of
     /// dp and the bed height (defluidization.csv, .png) and u_mf from two fitted lines.
     Defluidize(defluidize::DefluidizeArgs),
+    /// The speed-accuracy trade of sweeps against a reference setting: per setting its
+    /// wall time per bed second and each statistic's deviation (Welch's 95 % interval)
+    /// over its tolerance, in trade.md and trade.csv, and a Pareto plot trade.png.
+    Trade(trade::TradeArgs),
     /// Tabulate drag correlations as CSV (model,eps_g,slip_m_s,re_p,beta_kg_m3_s,force_n).
     Drag(drag::DragArgs),
 }
@@ -113,5 +118,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Report(a) => report::report(a),
         Command::Sweep(a) => sweep::sweep(a),
         Command::Defluidize(a) => defluidize::defluidize(a),
+        Command::Trade(a) => trade::trade(a),
     }
 }

@@ -520,3 +520,74 @@ pub fn mixing(path: &Path, title: &str, tm: &[(f64, f64)]) -> Result<(), CliErro
     legend(&mut chart, path)?;
     root.present().map_err(|e| err(path, e))
 }
+
+/// Labelled points on a logarithmic x axis (each label one legend entry), the `front`
+/// joined by a line, and a dashed line at y = 1 (the tolerance). The axis is drawn in
+/// log10 of x, labelled in x itself, so that a range inside one decade gets labels.
+pub fn scatter(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    points: &[(String, Vec<(f64, f64)>)],
+    front: &[(f64, f64)],
+) -> Result<(), CliError> {
+    let root = xy_canvas(path)?;
+    let log = |(x, y): (f64, f64)| (x.log10(), y);
+    let lx = points
+        .iter()
+        .flat_map(|p| p.1.iter().map(|q| q.0))
+        .filter(|x| x.is_finite() && *x > 0.0)
+        .map(f64::log10);
+    let (x0, x1) = bounds(lx);
+    let ys = points.iter().flat_map(|p| p.1.iter().map(|q| q.1));
+    let (_, y1) = bounds(ys.chain([0.0, 1.2]));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(75)
+        .build_cartesian_2d(x0..x1, 0.0..y1)
+        .map_err(|e| err(path, e))?;
+    let in_x = |v: &f64| {
+        let x = 10f64.powf(*v);
+        if x >= 100.0 {
+            format!("{x:.0}")
+        } else {
+            format!("{x:.3}")
+        }
+    };
+    chart
+        .configure_mesh()
+        .x_labels(8)
+        .x_label_formatter(&in_x)
+        .y_max_light_lines(1)
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    let dashes = (0..40).map(|k| {
+        let f = |i: f64| x0 + (x1 - x0) * i / 40.0;
+        PathElement::new([(f(k as f64), 1.0), (f(k as f64 + 0.5), 1.0)], BLACK)
+    });
+    chart.draw_series(dashes).map_err(|e| err(path, e))?;
+    chart
+        .draw_series(LineSeries::new(
+            front.iter().copied().map(log),
+            BLACK.mix(0.5),
+        ))
+        .map_err(|e| err(path, e))?;
+    for (k, (name, xy)) in points.iter().enumerate() {
+        let c = Palette99::pick(k).to_rgba();
+        chart
+            .draw_series(xy.iter().map(|&p| Circle::new(log(p), 6, c.filled())))
+            .map_err(|e| err(path, e))?
+            .label(name.as_str())
+            .legend(move |(x, y)| Circle::new((x + 9, y), 5, c.filled()));
+    }
+    if !points.is_empty() {
+        legend(&mut chart, path)?;
+    }
+    root.present().map_err(|e| err(path, e))
+}

@@ -9,22 +9,67 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// One finished replica's statistics over its window.
-struct CaseStats {
+pub(super) struct CaseStats {
     /// Mean Δp (Pa).
-    mean: f64,
+    pub mean: f64,
     /// Standard deviation of Δp (Pa).
-    std: f64,
+    pub std: f64,
     /// Dominant frequency (Hz), if it has one.
-    freq: Option<f64>,
+    pub freq: Option<f64>,
     /// Mean bed height over the window (m), from diagnostics.csv.
-    height: Option<f64>,
+    pub height: Option<f64>,
+    /// The expansion at 0.2 s (summary.json), a fraction of the packed bed's height.
+    pub expansion: Option<f64>,
+    /// Wall time per second of bed time of the whole run (s/s).
+    pub wall_per_bed_s: f64,
 }
 
 /// A setting with its finished replicas.
-struct Setting {
-    values: Vec<String>,
-    replicas: usize,
-    done: Vec<CaseStats>,
+pub(super) struct Setting {
+    pub values: Vec<String>,
+    pub replicas: usize,
+    pub done: Vec<CaseStats>,
+}
+
+/// A sweep's index and its settings with their finished replicas' statistics.
+pub(super) struct SweepData {
+    pub index: SweepIndex,
+    pub settings: Vec<Setting>,
+    /// Each setting's label (`k_n=1.28e5, model=ehkl`).
+    pub labels: Vec<String>,
+}
+
+impl SweepData {
+    /// Reads the sweep in `dir`: every finished case over its window (`t_startup`
+    /// overrides each case's own start, `t_end` ends it early).
+    pub(super) fn read(
+        dir: &Path,
+        t_startup: Option<f64>,
+        t_end: Option<f64>,
+    ) -> Result<Self, CliError> {
+        let index = SweepIndex::read(dir).map_err(CliError::Sim)?;
+        let mut settings: Vec<Setting> = (0..index.settings)
+            .map(|_| Setting {
+                values: Vec::new(),
+                replicas: index.replicas,
+                done: Vec::new(),
+            })
+            .collect();
+        for row in &index.case {
+            let s = &mut settings[row.setting];
+            s.values.clone_from(&row.values);
+            if let Some(c) = case_stats(&dir.join(&row.folder), t_startup, t_end)? {
+                s.done.push(c);
+            }
+        }
+        let names = bed_sim::sweep::short_names(&index.keys);
+        let labels = settings.iter().map(|s| label(&names, &s.values)).collect();
+        Ok(Self {
+            index,
+            settings,
+            labels,
+        })
+    }
 }
 
 /// The statistics tabulated, each with its name in files, its title and unit.
@@ -83,24 +128,12 @@ pub(super) fn sweep_report(
     t_startup: Option<f64>,
     t_end: Option<f64>,
 ) -> Result<SweepReport, CliError> {
-    let index = SweepIndex::read(dir).map_err(CliError::Sim)?;
-    let mut settings: Vec<Setting> = (0..index.settings)
-        .map(|_| Setting {
-            values: Vec::new(),
-            replicas: index.replicas,
-            done: Vec::new(),
-        })
-        .collect();
-    for row in &index.case {
-        let s = &mut settings[row.setting];
-        s.values.clone_from(&row.values);
-        if let Some(c) = case_stats(&dir.join(&row.folder), t_startup, t_end)? {
-            s.done.push(c);
-        }
-    }
+    let SweepData {
+        index,
+        settings,
+        labels,
+    } = SweepData::read(dir, t_startup, t_end)?;
     let finished = settings.iter().map(|s| s.done.len()).sum();
-    let names = bed_sim::sweep::short_names(&index.keys);
-    let labels: Vec<String> = settings.iter().map(|s| label(&names, &s.values)).collect();
     let plots = dir.join(bed_sim::layout::REPORT_DIR);
     std::fs::create_dir_all(&plots).map_err(io(&plots))?;
     for st in &STATS {
@@ -133,7 +166,7 @@ pub(super) fn sweep_report(
     })
 }
 
-fn io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
+pub(super) fn io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
     move |source| CliError::Io {
         path: path.display().to_string(),
         source,
@@ -185,6 +218,12 @@ fn case_stats(
         std: ws.std,
         freq: ws.frequency.frequency_hz,
         height: (!heights.is_empty()).then(|| bed_sim::analysis::mean_std(&heights).0),
+        expansion: summary.expansion_at_0_2_s,
+        wall_per_bed_s: if summary.t_end > 0.0 {
+            summary.wall_seconds / summary.t_end
+        } else {
+            f64::NAN
+        },
     }))
 }
 
