@@ -179,6 +179,7 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
         std: ws.std,
         freq: ws.frequency.clone(),
         freq_acf: ws.frequency_autocorrelation_hz,
+        freq_cycles: ws.frequency_cycles_hz,
         jump: ws.largest_jump,
     };
     let bubbles = probe_bubbles(a.dir, t_startup, a.t_end)?;
@@ -214,6 +215,7 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
             "frequency_periods": ws.frequency.periods,
             "frequency_note": ws.frequency.note,
             "frequency_autocorrelation_hz": ws.frequency_autocorrelation_hz,
+            "frequency_cycles_hz": ws.frequency_cycles_hz,
             "bubbles_per_second": bubbles,
             "largest_one_step_jump_pa": ws.largest_jump,
             "mean_one_step_jump_pa": ws.mean_jump,
@@ -366,6 +368,7 @@ struct Stats {
     std: f64,
     freq: bed_sim::analysis::FrequencyEstimate,
     freq_acf: Option<f64>,
+    freq_cycles: Option<f64>,
     jump: f64,
 }
 
@@ -594,6 +597,12 @@ fn markdown(
         let _ = writeln!(
             s,
             "| frequency from the autocorrelation (cross-check) | {fa:.3} Hz |"
+        );
+    }
+    if let Some(fc) = st.freq_cycles {
+        let _ = writeln!(
+            s,
+            "| average cycle frequency (cycles per second, cross-check) | {fc:.3} Hz |"
         );
     }
     if let Some(r) = st.freq.resolution_hz {

@@ -16,6 +16,8 @@ pub(super) struct CaseStats {
     pub std: f64,
     /// Dominant frequency (Hz), if it has one.
     pub freq: Option<f64>,
+    /// Average cycle frequency (Hz), if it has one.
+    pub cycles: Option<f64>,
     /// Mean bed height over the window (m), from diagnostics.csv.
     pub height: Option<f64>,
     /// The expansion at 0.2 s (summary.json), a fraction of the packed bed's height.
@@ -81,7 +83,7 @@ struct Stat {
     of: fn(&CaseStats) -> Option<f64>,
 }
 
-const STATS: [Stat; 4] = [
+const STATS: [Stat; 5] = [
     Stat {
         file: "dp_mean",
         title: "mean dp",
@@ -102,6 +104,13 @@ const STATS: [Stat; 4] = [
         unit: "Hz",
         decimals: 3,
         of: |c| c.freq,
+    },
+    Stat {
+        file: "cycle_frequency",
+        title: "cycle frequency",
+        unit: "Hz",
+        decimals: 3,
+        of: |c| c.cycles,
     },
     Stat {
         file: "bed_height",
@@ -217,6 +226,7 @@ fn case_stats(
         mean: ws.mean,
         std: ws.std,
         freq: ws.frequency.frequency_hz,
+        cycles: ws.frequency_cycles_hz,
         height: (!heights.is_empty()).then(|| bed_sim::analysis::mean_std(&heights).0),
         expansion: summary.expansion_at_0_2_s,
         wall_per_bed_s: if summary.t_end > 0.0 {

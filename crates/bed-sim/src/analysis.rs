@@ -213,6 +213,56 @@ pub fn autocorrelation_frequency(x: &[f64], dt: f64) -> Option<f64> {
     (r >= 0.2 && lag > min_lag && lag + 1 < max_lag).then(|| 1.0 / (lag as f64 * h))
 }
 
+/// Moving-average window of [`cycle_frequency`] (s).
+pub const CYCLE_SMOOTHING_S: f64 = 0.02;
+/// Hysteresis of [`cycle_frequency`], in standard deviations of the smoothed signal.
+pub const CYCLE_HYSTERESIS: f64 = 0.25;
+
+/// A time-domain cross-check of the dominant frequency: the average cycle frequency
+/// of pressure-fluctuation analysis (Johnsson, Zijerveld, Schouten, van den Bleek &
+/// Leckner, Int. J. Multiphase Flow 26 (2000) 663: the number of cycles per second
+/// from the signal's crossings of its mean). Here on the signal block-averaged to 1 ms,
+/// linearly detrended and smoothed by a [`CYCLE_SMOOTHING_S`] moving average, a cycle
+/// counted each time it rises above `+h` after having been below `−h`, `h` =
+/// [`CYCLE_HYSTERESIS`] of its standard deviation, so that noise around the mean does
+/// not count. It counts every cycle, small ones too, so on a signal of several scales
+/// it lies at or above the spectral peak; it does not test periodicity (noise has a
+/// cycle rate too, set by the smoothing). Resolution: one cycle over the window. `None`
+/// for a flat signal, one shorter than two smoothing windows, or fewer than 2 cycles.
+#[must_use]
+pub fn cycle_frequency(x: &[f64], dt: f64) -> Option<f64> {
+    let (m_raw, sd_raw) = mean_std(x);
+    if sd_raw.is_nan() || sd_raw <= 1e-9 * m_raw.abs().max(1.0) {
+        return None;
+    }
+    let (y, h) = block_average(x, dt)?;
+    let y = detrend(&y);
+    let k = ((CYCLE_SMOOTHING_S / h).round() as usize).max(1);
+    if y.len() < 2 * k {
+        return None;
+    }
+    let mut prefix = Vec::with_capacity(y.len() + 1);
+    prefix.push(0.0);
+    for v in &y {
+        prefix.push(prefix[prefix.len() - 1] + v);
+    }
+    let smooth: Vec<f64> = (0..=y.len() - k)
+        .map(|i| (prefix[i + k] - prefix[i]) / k as f64)
+        .collect();
+    let (m, sd) = mean_std(&smooth);
+    let band = CYCLE_HYSTERESIS * sd;
+    let (mut below, mut cycles) = (false, 0u64);
+    for &v in &smooth {
+        if v < m - band {
+            below = true;
+        } else if v > m + band && below {
+            cycles += 1;
+            below = false;
+        }
+    }
+    (cycles >= 2).then(|| cycles as f64 / (smooth.len() as f64 * h))
+}
+
 /// Bubbles passing a probe, from its porosity series `eps` sampled every `dt` (s): the
 /// number of times the porosity rises above `high` after having been below `low` (a
 /// hysteresis, so that noise around one threshold does not count twice), per second.
@@ -258,6 +308,8 @@ pub struct WindowStats {
     pub frequency: FrequencyEstimate,
     /// The autocorrelation's cross-check of it ([`autocorrelation_frequency`]).
     pub frequency_autocorrelation_hz: Option<f64>,
+    /// The average cycle frequency, a time-domain cross-check ([`cycle_frequency`]).
+    pub frequency_cycles_hz: Option<f64>,
     /// Index of the window's first row in the series.
     pub first_row: usize,
 }
@@ -291,6 +343,7 @@ pub fn window_stats(series: &crate::io::Series, t_startup: f64) -> Result<Window
         mean_jump: mean_std(&jumps).0,
         frequency: frequency_estimate(w, dt),
         frequency_autocorrelation_hz: autocorrelation_frequency(w, dt),
+        frequency_cycles_hz: cycle_frequency(w, dt),
         first_row,
     })
 }
@@ -368,6 +421,9 @@ mod tests {
         assert!((f - 2.45).abs() <= res, "Welch {f} Hz, resolution {res}");
         let fa = autocorrelation_frequency(&x, dt).expect("periodic");
         assert!((fa - 2.45).abs() < 0.1 * 2.45, "autocorrelation {fa} Hz");
+        // Every period one cycle: the count within one cycle over the 20 s.
+        let fc = cycle_frequency(&x, dt).expect("cycles");
+        assert!((fc - 2.45).abs() <= 1.0 / 20.0 + 1e-9, "cycles {fc} Hz");
         // A strong second harmonic (0.8 of the fundamental): still the fundamental.
         let x = bubbling(2.9, 0.1, 0.8, 0.3, 20.0, dt);
         let f = frequency_estimate(&x, dt).frequency_hz.expect("a peak");
@@ -377,6 +433,25 @@ mod tests {
             (fa - 2.9).abs() < 0.3,
             "autocorrelation {fa} Hz with a strong harmonic"
         );
+        // The harmonic does not cross the mean on its own: one cycle per period.
+        let fc = cycle_frequency(&x, dt).expect("cycles");
+        assert!(
+            (fc - 2.9).abs() <= 0.1,
+            "cycles {fc} Hz with a strong harmonic"
+        );
+        // Small fast wiggles on a slow swing are cycles too: the count sees both
+        // scales, the spectral peak the larger one (why it lies at or above it).
+        let two: Vec<f64> = (0..200_000)
+            .map(|i| {
+                let t = i as f64 * dt;
+                let w = 2.0 * std::f64::consts::PI * t;
+                (1.5 * w).sin() + 0.8 * (7.3 * w).sin()
+            })
+            .collect();
+        let f = frequency_estimate(&two, dt).frequency_hz.expect("a peak");
+        let fc = cycle_frequency(&two, dt).expect("cycles");
+        assert!((f - 1.5).abs() < 0.3, "spectral {f} Hz");
+        assert!(fc > f + 1.0, "cycles {fc} Hz against the spectral {f} Hz");
         // Pure noise: neither estimator reports a frequency.
         let noise = bubbling(2.45, 0.0, 0.0, 1.0, 20.0, dt)
             .iter()
@@ -414,6 +489,7 @@ mod tests {
         assert_eq!(e.frequency_hz, None);
         assert!(e.note.contains("flat"), "{}", e.note);
         assert_eq!(e.resolution_hz, None, "no spectrum of a flat signal");
+        assert_eq!(cycle_frequency(&flat, dt), None);
         // A slow decline (a start-up transient): the maximum sits at the band's edge.
         let decline: Vec<f64> = (0..300_000).map(|i| 4000.0 - 0.01 * i as f64).collect();
         let e = frequency_estimate(&decline, dt);

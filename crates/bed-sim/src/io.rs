@@ -397,6 +397,10 @@ pub struct Summary {
     pub frequency_note: String,
     /// The autocorrelation's cross-check of the frequency (Hz), if periodic.
     pub frequency_autocorrelation_hz: Option<f64>,
+    /// The average cycle frequency of Δp (Hz), a time-domain cross-check
+    /// ([`crate::analysis::cycle_frequency`]); absent in summaries written before it.
+    #[serde(default)]
+    pub frequency_cycles_hz: Option<f64>,
     /// Start of the statistics window (s).
     pub t_startup: f64,
     /// Bed time reached (s).

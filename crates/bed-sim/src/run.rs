@@ -565,6 +565,7 @@ fn summarise(scene: &Scene, sim: &Simulation, prog: &Progress, dp: &[f64], wall:
         freq.note = "no gas (gas.enabled = false): no pressure drop".into();
     }
     let freq_acf = crate::analysis::autocorrelation_frequency(window, dt);
+    let freq_cycles = crate::analysis::cycle_frequency(window, dt);
     Summary {
         dp_mean_pa,
         dp_std_pa,
@@ -572,6 +573,7 @@ fn summarise(scene: &Scene, sim: &Simulation, prog: &Progress, dp: &[f64], wall:
         frequency_resolution_hz: freq.resolution_hz,
         frequency_note: freq.note,
         frequency_autocorrelation_hz: freq_acf,
+        frequency_cycles_hz: freq_cycles,
         t_startup: scene.time.t_startup,
         t_end: sim.time(),
         wall_seconds: wall,
