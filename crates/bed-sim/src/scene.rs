@@ -382,6 +382,14 @@ pub struct PreparationSpec {
     /// positions only and starts without springs either way.
     #[serde(default)]
     pub keep_contacts: bool,
+    /// The contact law the bed is packed under when it differs from the run's
+    /// (`[preparation.contact]`, the keys of `[contact]`): a bed prepared under one law
+    /// and fluidized under another, as the seed's ideal-collision runs (e = 1, μ = 0,
+    /// Figs. 12–13) start from the bed of e = 0.9, μ = 0.3. Absent: `[contact]`'s. The
+    /// bed's key is then that of a scene whose `[contact]` is this law, so both scenes
+    /// share one prepared bed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact: Option<ContactLaw>,
 }
 
 /// The fields of [`PreparationSpec`] that shape the packed bed (its file key):
@@ -453,6 +461,7 @@ impl Default for Scene {
                 t_min: 0.2,
                 t_max: 1.5,
                 keep_contacts: false,
+                contact: None,
             },
             output: OutputSpec::default(),
         }
@@ -715,7 +724,7 @@ impl Scene {
         let mut shaping = serde_json::to_string(&(
             self.bed,
             &self.particles,
-            self.contact.law,
+            self.preparation.contact.unwrap_or(self.contact.law),
             self.dem,
             PreparationShape {
                 ke_threshold: self.preparation.ke_threshold,

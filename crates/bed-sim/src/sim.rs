@@ -105,6 +105,18 @@ fn set_dem_dt(world: &mut World, scene: &Scene) -> Result<usize, SimError> {
 /// The seed's bed preparation: the start fill ([`Scene::initial_fill`]: the lattice or
 /// the random insertion) falls with no gas until settled.
 pub fn prepare(scene: &Scene, par: Par) -> Result<PreparedBed, SimError> {
+    // Packed under `preparation.contact` when given: the scene with that law.
+    let packing;
+    let scene = match scene.preparation.contact {
+        Some(law) => {
+            let mut s = scene.clone();
+            s.contact = law.into();
+            s.preparation.contact = None;
+            packing = s;
+            &packing
+        }
+        None => scene,
+    };
     let fill = scene.initial_fill()?;
     let mut world =
         crate::contact::new_world(scene, fill.particles, walls(scene), world_settings(scene))?;

@@ -183,7 +183,34 @@ impl Scene {
             allowed: e.to_string(),
         })?;
         self.contact_pairs()?;
+        self.validate_preparation_contact()?;
         self.validate_output()
+    }
+
+    /// `[preparation.contact]`: a valid law, not with species pairs (which the one
+    /// preparation law would silently drop) nor with `keep_contacts` (springs built
+    /// under another law).
+    fn validate_preparation_contact(&self) -> Result<(), SceneError> {
+        let Some(law) = self.preparation.contact else {
+            return Ok(());
+        };
+        law.prepare().map_err(|e| SceneError::Range {
+            key: "preparation.contact",
+            value: format!("{law:?}"),
+            allowed: e.to_string(),
+        })?;
+        require(
+            self.contact.pairs.is_empty(),
+            "preparation.contact",
+            format!("{} [[contact.pairs]]", self.contact.pairs.len()),
+            "not with [[contact.pairs]] (the preparation has one law for every pair)",
+        )?;
+        require(
+            !self.preparation.keep_contacts,
+            "preparation.contact",
+            "with preparation.keep_contacts = true",
+            "not with keep_contacts (the prepared springs belong to another law); positions only",
+        )
     }
 
     fn validate_scalars(&self) -> Result<(), SceneError> {
