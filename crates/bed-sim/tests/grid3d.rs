@@ -3,31 +3,10 @@
 //! bit for bit; porosity conserves the particles' volume; a 3D bed fluidized through a
 //! uniform distributor carries its weight.
 
+mod support;
+
 use bed_sim::vtk::{VtkFormat, read_array, write_gas_vti};
 use bed_sim::{Dimension, InletSpec, Par, Particles, Probe, Scene, Simulation, prepare};
-
-/// A 30 × 150 × 30 mm column on 10 mm cubic gas cells (3 × 15 × 3), a 6 × 8 × 6 lattice
-/// of the seed's 4 mm, 2700 kg/m³ spheres at 5 mm (288 particles, 3D DEM), a uniform
-/// distributor (the whole bottom) blowing `superficial` m/s.
-fn column_3d(superficial: f64) -> Scene {
-    let mut s = Scene::default();
-    s.bed.width = 0.03;
-    s.bed.height = 0.15;
-    s.bed.thickness = 0.03;
-    s.grid.nx = 3;
-    s.grid.ny = 15;
-    s.grid.nz = 3;
-    s.dem.dimension = Dimension::Spatial;
-    s.particles.nx = 6;
-    s.particles.ny = 8;
-    s.particles.nz = 6;
-    // Rows at the columns' spacing, from the floor up.
-    s.particles.spacing_y = None;
-    s.inlets = vec![InletSpec::constant(0.0, 0.03, superficial)];
-    s.time.t_end = 0.1;
-    s.time.t_startup = 0.0;
-    s
-}
 
 /// The start lattice's particles of `s` (unsettled: enough for the grid's bookkeeping).
 fn fill(s: &Scene) -> Particles {
@@ -356,4 +335,10 @@ fn the_3d_uniform_bed_example_reads_and_validates() {
     // One inlet over the whole bottom: a uniform distributor.
     assert_eq!(s.inlets.len(), 1);
     assert_eq!((s.inlets[0].x_min, s.inlets[0].x_max), (0.0, s.bed.width));
+}
+
+/// [`support::column_3d`] with a uniform distributor (the whole bottom) blowing
+/// `superficial` m/s.
+fn column_3d(superficial: f64) -> Scene {
+    support::column_3d(InletSpec::constant(0.0, 0.03, superficial))
 }

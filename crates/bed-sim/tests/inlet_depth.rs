@@ -3,28 +3,10 @@
 //! read, print and validate with key, value and range, and a planar grid refuses a
 //! range that does not cover its whole thickness.
 
-use bed_sim::{Dimension, InletSpec, InletVelocity, Par, Scene, Simulation, VelocityProfile};
+mod support;
 
-/// A 30 × 150 × 30 mm column on 10 mm cubic gas cells (3 × 15 × 3) with the seed's
-/// 4 mm spheres (3D DEM) and one inlet.
-fn column_3d(inlet: InletSpec) -> Scene {
-    let mut s = Scene::default();
-    s.bed.width = 0.03;
-    s.bed.height = 0.15;
-    s.bed.thickness = 0.03;
-    s.grid.nx = 3;
-    s.grid.ny = 15;
-    s.grid.nz = 3;
-    s.dem.dimension = Dimension::Spatial;
-    s.particles.nx = 6;
-    s.particles.ny = 8;
-    s.particles.nz = 6;
-    s.particles.spacing_y = None;
-    s.inlets = vec![inlet];
-    s.time.t_end = 0.1;
-    s.time.t_startup = 0.0;
-    s
-}
+use bed_sim::{InletSpec, InletVelocity, Par, Scene, Simulation, VelocityProfile};
+use support::column_3d;
 
 /// The centre column's jet, 10 × 10 mm in the middle of the bottom.
 fn square_jet(velocity: InletVelocity) -> InletSpec {

@@ -2,7 +2,10 @@
 //! it runs a size distribution a few steps with finite values and other forces than
 //! `own-diameter`.
 
-use bed_sim::{DragModel, Par, Particles, PolydisperseDrag, Scene, Simulation};
+mod support;
+
+use bed_sim::{DragModel, PolydisperseDrag, Scene};
+use support::after_steps;
 
 fn small_bed_text() -> String {
     std::fs::read_to_string(concat!(
@@ -29,15 +32,6 @@ fn polydisperse(key: Option<&str>) -> Scene {
         "{text}\n[[particles.species]]\nname = \"beads\"\nsize = {{ distribution = \"uniform\", min = 0.002, max = 0.004 }}\ndensity = 2500.0\ncount = 300\n"
     );
     Scene::from_toml(&file).unwrap()
-}
-
-fn after_steps(scene: &Scene, steps: usize) -> Particles {
-    let fill = scene.initial_fill().unwrap();
-    let mut sim = Simulation::try_new(scene, fill.particles, Par::Seq).unwrap();
-    for _ in 0..steps {
-        sim.step().unwrap();
-    }
-    bed_sim::in_id_order(sim.world().particles())
 }
 
 #[test]

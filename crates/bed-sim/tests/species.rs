@@ -4,10 +4,11 @@
 //! particle volume; the insertion is deterministic, non-overlapping, inside its region
 //! and refuses an over-full region.
 
-use bed_sim::{
-    InsertSpec, Par, Particles, Region, Scene, Simulation, SizeClass, SizeDistribution, SpeciesSpec,
-};
+mod support;
+
+use bed_sim::{InsertSpec, Particles, Region, Scene, SizeClass, SizeDistribution, SpeciesSpec};
 use coupling::{Coupler, CouplingSettings, PorosityScheme};
+use support::after_steps;
 
 fn small_bed() -> Scene {
     let text = std::fs::read_to_string(concat!(
@@ -59,16 +60,6 @@ fn bits(p: &Particles) -> Vec<u64> {
         out.push(p.mass[i].to_bits());
     }
     out
-}
-
-/// The particles after `steps` coupled fluid steps from the scene's start fill.
-fn after_steps(scene: &Scene, steps: usize) -> Particles {
-    let fill = scene.initial_fill().unwrap();
-    let mut sim = Simulation::try_new(scene, fill.particles, Par::Seq).unwrap();
-    for _ in 0..steps {
-        sim.step().unwrap();
-    }
-    bed_sim::in_id_order(sim.world().particles())
 }
 
 #[test]
