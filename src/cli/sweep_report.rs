@@ -251,7 +251,7 @@ fn number(x: f64, decimals: usize) -> String {
 }
 
 /// `x` in its shortest round-trip form, empty when not finite.
-fn exact(x: f64) -> String {
+pub(super) fn exact(x: f64) -> String {
     if x.is_finite() {
         x.to_string()
     } else {

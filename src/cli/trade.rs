@@ -7,7 +7,7 @@
 //! seed's model-to-model scatter where the seed gives one (docs/performance.md,
 //! "The speed–accuracy trade").
 
-use super::sweep_report::{CaseStats, Setting, SweepData, io};
+use super::sweep_report::{CaseStats, Setting, SweepData, exact, io};
 use super::{CliError, plot};
 use bed_sim::ensemble::{Difference, interval, welch_difference};
 use clap::Args;
@@ -266,14 +266,6 @@ fn point(dir: &Path, setting: usize, label: &str, s: &Setting, base: &Setting) -
         deviations,
         error,
         pareto: false,
-    }
-}
-
-fn exact(x: f64) -> String {
-    if x.is_finite() {
-        x.to_string()
-    } else {
-        String::new()
     }
 }
 
