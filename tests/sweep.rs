@@ -367,6 +367,7 @@ fn a_killed_sweep_resumes_its_stopped_case_and_equals_its_cases_run_one_by_one()
     let tc = |name: &str| th.iter().position(|h| *h == name).unwrap();
     let trows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(trows.len(), 2);
+    assert!(th.contains(&"cycle_frequency_delta"), "{th:?}");
     let num = |r: &Vec<&str>, c: &str| r[tc(c)].parse::<f64>().unwrap();
     assert_eq!(num(&trows[0], "dp_mean_delta"), 0.0);
     assert_eq!(num(&trows[0], "dp_mean_ratio"), 0.0);

@@ -149,7 +149,7 @@ pub(super) fn sweep_report(
         let points: Vec<(f64, Option<f64>)> = settings
             .iter()
             .map(|s| {
-                let i = interval(&values(s, st));
+                let i = interval(&values(s, st.of));
                 (i.mean, i.half_width)
             })
             .collect();
@@ -237,9 +237,14 @@ fn case_stats(
     }))
 }
 
-/// The values of `st` over the finished replicas of `s` that have one.
-fn values(s: &Setting, st: &Stat) -> Vec<f64> {
-    s.done.iter().filter_map(st.of).collect()
+/// The finite values of one statistic (`of`) over the finished replicas of `s` that
+/// have one.
+pub(super) fn values(s: &Setting, of: fn(&CaseStats) -> Option<f64>) -> Vec<f64> {
+    s.done
+        .iter()
+        .filter_map(of)
+        .filter(|x| x.is_finite())
+        .collect()
 }
 
 fn number(x: f64, decimals: usize) -> String {
@@ -281,7 +286,7 @@ fn table_csv(index: &SweepIndex, settings: &[Setting]) -> String {
         }
         let _ = write!(s, ",{},{}", set.replicas, set.done.len());
         for st in &STATS {
-            let i = interval(&values(set, st));
+            let i = interval(&values(set, st.of));
             let hw = i.half_width.map_or(String::new(), exact);
             let _ = write!(s, ",{},{hw}", exact(i.mean));
             if st.file == "frequency" {
@@ -337,7 +342,7 @@ fn markdown(
     for (set, label) in settings.iter().zip(labels) {
         let _ = write!(s, "| {label} | {} of {} |", set.done.len(), set.replicas);
         for st in &STATS {
-            let i = interval(&values(set, st));
+            let i = interval(&values(set, st.of));
             if st.file == "frequency" {
                 let f = frequency_ensemble(&set.done.iter().map(|c| c.freq).collect::<Vec<_>>());
                 let _ = write!(
@@ -396,7 +401,7 @@ fn differences_md(s: &mut String, index: &SweepIndex, settings: &[Setting], labe
             labels[a], labels[b], index.keys[k].key
         );
         for st in &STATS {
-            let d = welch_difference(&values(&settings[a], st), &values(&settings[b], st));
+            let d = welch_difference(&values(&settings[a], st.of), &values(&settings[b], st.of));
             let _ = write!(s, " {} |", difference_cell(&d, st.decimals));
         }
         s.push('\n');

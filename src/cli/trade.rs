@@ -7,7 +7,7 @@
 //! seed's model-to-model scatter where the seed gives one (docs/performance.md,
 //! "The speed–accuracy trade").
 
-use super::sweep_report::{CaseStats, Setting, SweepData, exact, io};
+use super::sweep_report::{CaseStats, Setting, SweepData, exact, io, values};
 use super::{CliError, plot};
 use bed_sim::ensemble::{Difference, interval, welch_difference};
 use clap::Args;
@@ -50,9 +50,9 @@ struct TradeStat {
 
 /// The statistics compared. The seed's scatter: its three models' mean Δp 2.51–2.54
 /// kPa (±1.5 % of the mean), their frequencies 2.45–2.90 Hz (±0.45 Hz, the issue's
-/// figure), their expansions at 0.2 s +40 to +70 % (±15 points); it gives no figure for
+/// figure; the same for the average cycle frequency, the seed giving only spectra), their expansions at 0.2 s +40 to +70 % (±15 points); it gives no figure for
 /// the std of Δp or the bed height, which are held to the reference's interval.
-const STATS: [TradeStat; 5] = [
+const STATS: [TradeStat; 6] = [
     TradeStat {
         file: "dp_mean",
         title: "mean dp",
@@ -75,6 +75,14 @@ const STATS: [TradeStat; 5] = [
         unit: "Hz",
         decimals: 3,
         of: |c| c.freq,
+        seed_scatter: |_| Some(0.45),
+    },
+    TradeStat {
+        file: "cycle_frequency",
+        title: "cycle frequency",
+        unit: "Hz",
+        decimals: 3,
+        of: |c| c.cycles,
         seed_scatter: |_| Some(0.45),
     },
     TradeStat {
@@ -119,14 +127,6 @@ struct Point {
     /// The largest ratio over the statistics that have one.
     error: Option<f64>,
     pareto: bool,
-}
-
-fn values(s: &Setting, of: fn(&CaseStats) -> Option<f64>) -> Vec<f64> {
-    s.done
-        .iter()
-        .filter_map(of)
-        .filter(|x| x.is_finite())
-        .collect()
 }
 
 /// The tolerance of a statistic: the larger of the reference's half-width and the
@@ -323,7 +323,7 @@ fn trade_md(ref_label: &str, base: &Setting, points: &[Point]) -> String {
          Welch's 95 % interval (**differs** when it excludes zero), with that difference \
          over the statistic's tolerance in brackets (the larger of the reference's \
          half-width and the seed's model-to-model scatter: mean dp ±1.5 %, frequency \
-         ±0.45 Hz, expansion ±0.15). The error is the largest bracket; 1 is at the \
+         and cycle frequency ±0.45 Hz, expansion ±0.15). The error is the largest bracket; 1 is at the \
          tolerance. Pareto: no other setting is both faster and closer. Wall times are \
          as measured, on whatever else the machine ran.\n",
         base.done.len()
