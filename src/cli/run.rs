@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 pub struct SceneArgs {
     /// Scene file (TOML); the seed's Tsuji bed when omitted (see `fluidbed scene`).
     scene: Option<PathBuf>,
+    #[command(flatten)]
+    preset: PresetArg,
     /// Coefficient of restitution e (-), particle-particle and particle-wall.
     #[arg(long, visible_alias = "e")]
     restitution: Option<f64>,
@@ -60,6 +62,7 @@ pub struct RunOverrides {
 impl SceneArgs {
     pub(super) fn load(&self, run: Option<&RunOverrides>) -> Result<Scene, CliError> {
         let (base, label) = load_scene_file(self.scene.as_deref())?;
+        let base = self.preset.apply(base)?;
         let mut o = Overrides {
             restitution: self.restitution,
             friction: self.friction,
@@ -133,6 +136,29 @@ impl SceneArgs {
     }
 }
 
+/// `--preset`, shared by the commands that read a scene.
+#[derive(Debug, clap::Args)]
+pub struct PresetArg {
+    /// Speed-accuracy preset set over the scene (its keys win over the scene file's;
+    /// `--set` and the other options over both). One of the presets of `fluidbed scene
+    /// --preset`; costs and effects: docs/performance.md.
+    #[arg(long = "preset", value_name = "NAME")]
+    preset: Option<String>,
+}
+
+impl PresetArg {
+    /// `scene` with the preset's keys over it, if one was given.
+    pub(super) fn apply(&self, scene: Scene) -> Result<Scene, CliError> {
+        let Some(p) = self.preset.as_deref() else {
+            return Ok(scene);
+        };
+        scene.with_preset(p).map_err(|e| CliError::BadOption {
+            option: "--preset",
+            message: e.to_string(),
+        })
+    }
+}
+
 /// The scene of `path` (TOML), or the built-in one; with a label for errors.
 pub(super) fn load_scene_file(path: Option<&Path>) -> Result<(Scene, String), CliError> {
     let Some(path) = path else {
@@ -166,7 +192,7 @@ pub struct RunArgs {
     #[arg(
         long,
         value_name = "DIR",
-        conflicts_with_all = ["out", "scene", "drag", "restitution", "friction", "kn", "porosity", "bed", "set", "t_startup"]
+        conflicts_with_all = ["out", "scene", "drag", "restitution", "friction", "kn", "porosity", "bed", "set", "t_startup", "preset"]
     )]
     resume: Option<PathBuf>,
     /// No progress output (errors and the final JSON line only).
@@ -367,7 +393,8 @@ pub struct SceneCmdArgs {
     /// Speed-accuracy preset: quick (fluid step 2e-5 s with the adaptive gas step, 10
     /// DEM steps per collision, Euler), seed (the seed's settings), fine (fluid step
     /// 5e-6 s, 40 DEM steps per collision, 30 x 90 cells). Costs and effects:
-    /// docs/performance.md.
+    /// docs/performance.md. The printed scene is complete; a file holding only
+    /// `preset = "NAME"` and the keys to change is the short form.
     #[arg(long, default_value = "seed")]
     preset: String,
 }

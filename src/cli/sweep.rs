@@ -14,6 +14,8 @@ use std::path::{Path, PathBuf};
 pub struct SweepArgs {
     /// Scene file (TOML); the seed's Tsuji bed when omitted (see `fluidbed scene`).
     scene: Option<PathBuf>,
+    #[command(flatten)]
+    preset: super::run::PresetArg,
     /// A swept scene key by its dotted name with its values, e.g. --set
     /// contact.k_n=1.28e5,1.28e6 --set coupling.drag.model=gidaspow,ehkl (repeatable: the
     /// cases are the product of the lists, the first key varying slowest; a key with
@@ -58,6 +60,7 @@ pub struct SweepArgs {
 
 pub fn sweep(a: SweepArgs) -> Result<(), CliError> {
     let (scene, _) = load_scene_file(a.scene.as_deref())?;
+    let scene = a.preset.apply(scene)?;
     let keys = a
         .set
         .iter()

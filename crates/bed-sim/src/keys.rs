@@ -17,6 +17,34 @@ pub(crate) fn lookup<'a>(doc: &'a mut Value, key: &str) -> Option<&'a mut Value>
     (!matches!(at, Value::Table(_) | Value::Array(_))).then_some(at)
 }
 
+/// The tags of the scene's serde-tagged enums (`[contact] law`, `[coupling.drag]
+/// model`, ...): a table naming another variant than the base's replaces it whole, as
+/// the base's variant-only keys would be unknown to the new variant.
+const TAGS: [&str; 4] = ["law", "model", "kind", "distribution"];
+
+/// `over` laid over `base`: tables merged key by key (recursively), unless `over` names
+/// another variant of a tagged enum ([`TAGS`]); every other value (numbers, strings,
+/// arrays such as `[[inlets]]`) replaced whole.
+pub(crate) fn merge(base: &mut Value, over: Value) {
+    let other_variant = |b: &toml::Table, o: &toml::Table| {
+        TAGS.iter()
+            .any(|t| o.get(*t).is_some_and(|v| b.get(*t) != Some(v)))
+    };
+    match (base, over) {
+        (Value::Table(b), Value::Table(o)) if !other_variant(b, &o) => {
+            for (k, v) in o {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}
+
 /// Every leaf key of `doc`, dotted, in the order of the tree.
 pub(crate) fn leaf_keys(doc: &Value) -> Vec<String> {
     fn walk(v: &Value, prefix: &str, out: &mut Vec<String>) {

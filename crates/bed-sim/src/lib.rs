@@ -60,6 +60,7 @@ pub mod layout;
 pub mod ledger;
 pub mod mixing;
 mod overrides;
+mod preset;
 mod run;
 mod scene;
 mod sim;
@@ -88,9 +89,10 @@ pub use inlet::{
 };
 pub use layout::CHECKPOINT;
 pub use overrides::Overrides;
+pub use preset::PRESETS;
 pub use run::{PackedBed, bed_from_file, prepared_bed, resume_run, run_scene};
 pub use scene::{
-    BedSpec, DEFAULT_GRAVITY, DemSpec, GasDensityModel, GasSpec, GridSpec, OutputSpec, PRESETS,
+    BedSpec, DEFAULT_GRAVITY, DemSpec, GasDensityModel, GasSpec, GridSpec, OutputSpec,
     ParticleSpec, PreparationSpec, Probe, SCENE_FORMAT, Scene, SceneError, TimeSpec,
 };
 pub use sim::{Diagnostics, PhaseSeconds, PreparedBed, SimState, Simulation, in_id_order, prepare};

@@ -502,52 +502,14 @@ pub enum SceneError {
     },
 }
 
-/// Names of the speed–accuracy presets of [`Scene::preset`].
-pub const PRESETS: [&str; 3] = ["quick", "seed", "fine"];
-
 impl Scene {
-    /// The seed's bed with one of the speed–accuracy presets (docs/performance.md has
-    /// their measured cost and effect):
-    /// - `seed`: the seed's settings ([`Scene::default`]);
-    /// - `quick`: fluid step 2e-5 s with the adaptive gas step, 10 DEM steps per collision
-    ///   time, first-order Euler (the seed's integrator);
-    /// - `fine`: fluid step 5e-6 s, 40 DEM steps per collision time, a 30 × 90 grid
-    ///   (5 × 10 mm cells, still wider than a particle).
-    ///
-    /// `quick` and `fine` change DEM settings, which are part of the bed key: each
-    /// prepares (and caches) its own packed bed with its own settings.
-    pub fn preset(name: &str) -> Result<Self, SceneError> {
-        let mut s = Self::default();
-        match name {
-            "seed" => {}
-            "quick" => {
-                s.time.fluid_dt = 2e-5;
-                s.time.adaptive_gas_dt = true;
-                s.dem.steps_per_collision = 10.0;
-                s.dem.integrator = Integrator::Euler;
-            }
-            "fine" => {
-                s.time.fluid_dt = 5e-6;
-                s.dem.steps_per_collision = 40.0;
-                s.grid.nx = 30;
-                s.grid.ny = 90;
-            }
-            other => {
-                return Err(SceneError::Range {
-                    key: "preset",
-                    value: other.to_string(),
-                    allowed: format!("one of {}", PRESETS.join(", ")),
-                });
-            }
-        }
-        Ok(s)
-    }
-
     /// Parses TOML (unknown keys refused) and validates. The `format` key is checked
-    /// first, so a file of another version is refused as such, both versions named.
+    /// first, so a file of another version is refused as such, both versions named. A
+    /// file with `preset = "NAME"` takes every key it does not give from that preset
+    /// ([`Scene::preset`]) instead of from [`Scene::default`].
     pub fn from_toml(text: &str) -> Result<Self, SceneError> {
         let parse = |e: toml::de::Error| SceneError::Parse(clip_lines(&e.to_string()));
-        let doc: toml::Table = toml::from_str(text).map_err(parse)?;
+        let mut doc: toml::Table = toml::from_str(text).map_err(parse)?;
         match doc.get("format") {
             None | Some(toml::Value::Integer(1)) => {}
             Some(other) => {
@@ -557,7 +519,14 @@ impl Scene {
                 });
             }
         }
-        let s: Scene = toml::from_str(text).map_err(parse)?;
+        let s: Scene = match crate::preset::base_preset(&mut doc)? {
+            None => toml::from_str(text).map_err(parse)?,
+            Some(base) => {
+                let mut merged = toml::Value::try_from(base).expect("a scene serialises");
+                crate::keys::merge(&mut merged, toml::Value::Table(doc));
+                merged.try_into().map_err(parse)?
+            }
+        };
         s.validate()?;
         Ok(s)
     }
