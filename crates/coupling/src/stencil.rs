@@ -59,6 +59,144 @@ fn face_axis_weights(q: f64, n: usize) -> [(usize, f64); 2] {
 /// The axis weights of a direction the grid does not resolve (z of a planar grid).
 const UNRESOLVED: [(usize, f64); 2] = [(0, 1.0), (0, 0.0)];
 
+/// One resolved axis of a planar grid with its counts converted to `f64` once: the
+/// weights of [`axis_weights`] and [`face_axis_weights`], the same operations on the
+/// same values, without the per-particle conversions and the generic axis loop.
+#[derive(Debug, Clone, Copy)]
+struct PlaneAxis {
+    /// Cells along the axis.
+    n: usize,
+    /// Cell size (m).
+    h: f64,
+    /// The last cell centre in cell-centre units, `n − 1`.
+    last_centre: f64,
+    /// The last face in face units, `n`.
+    last_face: f64,
+}
+
+impl PlaneAxis {
+    fn new(n: usize, h: f64) -> Self {
+        Self {
+            n,
+            h,
+            last_centre: (n - 1) as f64,
+            last_face: n as f64,
+        }
+    }
+
+    /// [`axis_weights`] of `q = x / h`.
+    #[inline]
+    fn centre(self, q: f64) -> [(usize, f64); 2] {
+        let s = q - 0.5;
+        if s.is_nan() || s <= 0.0 {
+            return [(0, 1.0), (0, 0.0)];
+        }
+        if s >= self.last_centre {
+            return [(self.n - 1, 1.0), (self.n - 1, 0.0)];
+        }
+        // `s` is in (0, n − 1): the truncation is its floor, an integer that `f64`
+        // holds exactly, so `t` is the same bits as through `usize`.
+        let i = s as i64;
+        let t = s - i as f64;
+        let i = i as usize;
+        [(i, 1.0 - t), (i + 1, t)]
+    }
+
+    /// [`face_axis_weights`] of `q = x / h`.
+    #[inline]
+    fn face(self, q: f64) -> [(usize, f64); 2] {
+        let s = q.clamp(0.0, self.last_face);
+        // `s` is in [0, n] (or NaN, which casts to 0), as in `face_axis_weights`.
+        let i = (s as i64).min(self.n as i64 - 1);
+        let t = s - i as f64;
+        let i = i as usize;
+        [(i, 1.0 - t), (i + 1, t)]
+    }
+}
+
+/// The two resolved axes of a planar grid (one cell through z), for
+/// [`build_plane_chunk`].
+#[derive(Debug, Clone, Copy)]
+struct Plane {
+    x: PlaneAxis,
+    y: PlaneAxis,
+    /// The box `[0, n h]` of the grid per axis (m), for the outside count.
+    size: [f64; 3],
+}
+
+impl Plane {
+    /// The plane of `g`, if `g` is planar with one cell through z (the other grids take
+    /// the general [`build_particle`]).
+    fn of(g: &Grid) -> Option<Self> {
+        (g.dims == 2 && g.n[2] == 1).then(|| Self {
+            x: PlaneAxis::new(g.n[0], g.h[0]),
+            y: PlaneAxis::new(g.n[1], g.h[1]),
+            size: g.size(),
+        })
+    }
+
+    /// [`inside`] without its short circuit.
+    #[inline]
+    fn inside(&self, x: [f64; 3]) -> bool {
+        let size = self.size;
+        (x[0] >= 0.0)
+            & (x[0] <= size[0])
+            & (x[1] >= 0.0)
+            & (x[1] <= size[1])
+            & (x[2] >= 0.0)
+            & (x[2] <= size[2])
+    }
+}
+
+/// [`build_particle`] of the particles `x` of a planar grid, `PER` stencils each (0, 1 or
+/// 3), also copying the positions into `pos`; returns the count outside the grid's box.
+/// The same weights as [`build_particle`]: its z axis is [`UNRESOLVED`] with cell index 0,
+/// so the cell is `i + nx j` and the stencils those of [`build_planar`].
+fn build_plane_chunk<const PER: usize>(
+    plane: &Plane,
+    x: &[[f64; 3]],
+    pos: &mut [[f64; 3]],
+    cell: &mut [usize],
+    out: &mut [Entry],
+    count: &mut [u8],
+) -> usize {
+    let (ax, ay) = (plane.x, plane.y);
+    let nx = ax.n;
+    let mut outside = 0;
+    let slots = PER * 4;
+    let particles = x.iter().zip(pos.iter_mut()).zip(cell.iter_mut());
+    for (i, ((&x, pos), cell)) in particles.enumerate() {
+        *pos = x;
+        outside += usize::from(!plane.inside(x));
+        let q = [x[0] / ax.h, x[1] / ay.h];
+        let (fx, fy) = (ax.face(q[0]), ay.face(q[1]));
+        *cell = fx[0].0 + nx * fy[0].0;
+        if PER == 0 {
+            continue;
+        }
+        let out = &mut out[i * slots..(i + 1) * slots];
+        let count = &mut count[i * PER..(i + 1) * PER];
+        // Centre weights are finite for every position (NaN folds to the low wall).
+        let (cx, cy) = (ax.centre(q[0]), ay.centre(q[1]));
+        count[0] = plane_weights(&cx, &cy, nx, &mut out[..4]);
+        if PER == 1 {
+            continue;
+        }
+        // A NaN coordinate gives NaN face weights, which the unresolved z axis doubles.
+        count[1] = if q[0].is_nan() {
+            DIRECT
+        } else {
+            plane_weights(&fx, &cy, nx + 1, &mut out[4..8])
+        };
+        count[2] = if q[1].is_nan() {
+            DIRECT
+        } else {
+            plane_weights(&cx, &fy, nx, &mut out[8..12])
+        };
+    }
+    outside
+}
+
 /// Calls `sink(index, weight)` for every non-zero product of the three axes' weights,
 /// z outermost, with `index = i + nx (j + ny k)`.
 fn tensor_weights(
@@ -381,54 +519,96 @@ impl Stencils {
         self.key = Some(key);
         self.layout = layout;
         self.sizes.moved();
-        self.pos.clear();
-        self.pos.extend_from_slice(pos);
         let n = pos.len();
+        // Every slot is overwritten below: resizing only grows or shrinks.
+        self.pos.resize(n, [0.0; 3]);
         self.cell.resize(n, 0);
         self.count.resize(n * layout.per_particle, 0);
         self.entries
             .resize(n * layout.per_particle * layout.stride, (0, 0.0));
+        let plane = Plane::of(&g);
         let size = g.size();
-        let chunk = |x: &[[f64; 3]], cell: &mut [usize], out: &mut [Entry], count: &mut [u8]| {
-            let mut outside = 0;
-            let (per, slots) = (layout.per_particle, layout.per_particle * layout.stride);
-            for (i, &x) in x.iter().enumerate() {
-                outside += usize::from(!inside(x, size));
-                cell[i] = build_particle(
-                    &g,
-                    layout,
-                    x,
-                    &mut out[i * slots..(i + 1) * slots],
-                    &mut count[i * per..(i + 1) * per],
-                );
+        let chunk = |x: &[[f64; 3]],
+                     pos: &mut [[f64; 3]],
+                     cell: &mut [usize],
+                     out: &mut [Entry],
+                     count: &mut [u8]| {
+            match (&plane, layout.per_particle) {
+                (Some(plane), 0) => build_plane_chunk::<0>(plane, x, pos, cell, out, count),
+                (Some(plane), 1) => build_plane_chunk::<1>(plane, x, pos, cell, out, count),
+                (Some(plane), _) => build_plane_chunk::<3>(plane, x, pos, cell, out, count),
+                (None, _) => build_chunk(&g, layout, size, x, pos, cell, out, count),
             }
-            outside
         };
         let (per, slots) = (layout.per_particle, layout.per_particle * layout.stride);
         self.outside = match (par, per) {
-            (Par::Seq, _) => chunk(pos, &mut self.cell, &mut self.entries, &mut self.count),
+            (Par::Seq, _) => chunk(
+                pos,
+                &mut self.pos,
+                &mut self.cell,
+                &mut self.entries,
+                &mut self.count,
+            ),
             (Par::Rayon, 0) => pos
                 .par_chunks(CHUNK)
+                .zip(self.pos.par_chunks_mut(CHUNK))
                 .zip(self.cell.par_chunks_mut(CHUNK))
-                .map(|(x, cell)| chunk(x, cell, &mut [], &mut []))
+                .map(|((x, kept), cell)| chunk(x, kept, cell, &mut [], &mut []))
                 .sum(),
             (Par::Rayon, _) => pos
                 .par_chunks(CHUNK)
+                .zip(self.pos.par_chunks_mut(CHUNK))
                 .zip(self.cell.par_chunks_mut(CHUNK))
                 .zip(self.entries.par_chunks_mut(CHUNK * slots))
                 .zip(self.count.par_chunks_mut(CHUNK * per))
-                .map(|(((x, cell), out), count)| chunk(x, cell, out, count))
+                .map(|((((x, kept), cell), out), count)| chunk(x, kept, cell, out, count))
                 .sum(),
         };
     }
 }
 
-/// Whether two position lists are the same bit for bit.
+/// [`build_particle`] of the particles `x` on any grid, also copying the positions into
+/// `pos`; returns the count outside the box `[0, size]`.
+#[allow(clippy::too_many_arguments)]
+fn build_chunk(
+    g: &Grid,
+    layout: Layout,
+    size: [f64; 3],
+    x: &[[f64; 3]],
+    pos: &mut [[f64; 3]],
+    cell: &mut [usize],
+    out: &mut [Entry],
+    count: &mut [u8],
+) -> usize {
+    let mut outside = 0;
+    let (per, slots) = (layout.per_particle, layout.per_particle * layout.stride);
+    for (i, &x) in x.iter().enumerate() {
+        pos[i] = x;
+        outside += usize::from(!inside(x, size));
+        cell[i] = build_particle(
+            g,
+            layout,
+            x,
+            &mut out[i * slots..(i + 1) * slots],
+            &mut count[i * per..(i + 1) * per],
+        );
+    }
+    outside
+}
+
+/// Whether two position lists are the same bit for bit: the differing bits of a block
+/// of positions are gathered without a branch, then the blocks are checked in turn.
 fn same_bits(a: &[[f64; 3]], b: &[[f64; 3]]) -> bool {
+    const BLOCK: usize = 64;
     a.len() == b.len()
-        && a.iter()
-            .zip(b)
-            .all(|(x, y)| (0..3).all(|d| x[d].to_bits() == y[d].to_bits()))
+        && a.chunks(BLOCK).zip(b.chunks(BLOCK)).all(|(a, b)| {
+            let differ = a.iter().zip(b).fold(0u64, |acc, (x, y)| {
+                acc | (x[0].to_bits() ^ y[0].to_bits())
+                    | (x[1].to_bits() ^ y[1].to_bits())
+                    | (x[2].to_bits() ^ y[2].to_bits())
+            });
+            differ == 0
+        })
 }
 
 #[cfg(test)]
