@@ -7,8 +7,11 @@ use crate::{
     ParticleFluid, Particles, PolydisperseDrag, PorosityScheme,
 };
 use dem_contact::Par;
-use drag_correlations::{DragCorrelation, DragState};
 use rayon::prelude::*;
+
+mod fluid;
+
+use fluid::{FluidChunk, FluidInput};
 
 /// The lower and upper face of a cell along each direction.
 type CellFaces = [[usize; 2]; 3];
@@ -84,7 +87,7 @@ impl Coupler {
     fn bin(&self, st: &Stencils, i: usize, mut f: impl FnMut(usize, f64)) {
         match self.settings.porosity {
             PorosityScheme::CentreCount => f(st.cell[i], 1.0),
-            PorosityScheme::CloudInCell => st.cic(i).iter().for_each(|&(c, w)| f(c, w)),
+            PorosityScheme::CloudInCell => stencil::each(st.cic(i), f),
         }
     }
 
@@ -216,10 +219,10 @@ impl Coupler {
             }
             Interpolation::Linear => {
                 let (mut cube, mut square) = (0.0, 0.0);
-                for &(c, w) in st.cic(i) {
+                stencil::each(st.cic(i), |c, w| {
                     cube += w * m3[c];
                     square += w * m2[c];
-                }
+                });
                 cube / square
             }
         }
@@ -228,11 +231,11 @@ impl Coupler {
     /// Gas velocity of cell `c` from the face velocities `seen` (one array per
     /// component, [`GasSolver::velocity_inside`]): the mean of its two faces'.
     #[inline]
-    fn cell_velocity(&self, seen: &[Vec<f64>; 3], c: usize) -> [f64; 3] {
+    fn cell_velocity<V: AsRef<[f64]>>(&self, seen: &[V; 3], c: usize) -> [f64; 3] {
         let faces = &self.cell_faces[c];
         let mut v = [0.0; 3];
         for d in 0..self.grid.dims {
-            let u = &seen[d];
+            let u = seen[d].as_ref();
             v[d] = 0.5 * (u[faces[d][0]] + u[faces[d][1]]);
         }
         v
@@ -299,7 +302,7 @@ impl Coupler {
     fn porosity_of(&self, st: &Stencils, eps: &[f64], i: usize) -> f64 {
         match self.settings.interpolation {
             Interpolation::Cell => eps[st.cell[i]],
-            Interpolation::Linear => st.cic(i).iter().map(|&(c, ww)| ww * eps[c]).sum(),
+            Interpolation::Linear => weighted_sum(st.cic(i), eps),
         }
     }
 
@@ -361,73 +364,49 @@ impl Coupler {
         out.k.resize(n, 0.0);
         out.u_g.resize(n, [0.0; 3]);
         out.eps.resize(n, 1.0);
-        let st = &*st;
-        let chunk = |start: usize, k: &mut [f64], u_g: &mut [[f64; 3]], e: &mut [f64]| {
-            self.particle_fluid_chunk(st, gas, eps, p, mean, start, k, u_g, e);
+        // The porosity at the particles: that of the last call if it read the same cell
+        // porosity at these positions (the call after the gas step), else read now.
+        let kept = st.eps_at.kept(eps, n);
+        let mut eps_at = std::mem::take(&mut st.eps_at.at);
+        let input = FluidInput {
+            st,
+            gas,
+            eps,
+            p,
+            mean,
+            kept,
         };
         match par {
-            Par::Seq => chunk(0, &mut out.k, &mut out.u_g, &mut out.eps),
+            Par::Seq => self.particle_fluid_chunk(
+                &input,
+                FluidChunk {
+                    start: 0,
+                    k: &mut out.k,
+                    u_g: &mut out.u_g,
+                    e: &mut out.eps,
+                    eps_at: &mut eps_at,
+                },
+            ),
             Par::Rayon => out
                 .k
                 .par_chunks_mut(CHUNK)
                 .zip(out.u_g.par_chunks_mut(CHUNK))
                 .zip(out.eps.par_chunks_mut(CHUNK))
+                .zip(eps_at.par_chunks_mut(CHUNK))
                 .enumerate()
-                .for_each(|(c, ((k, u_g), e))| chunk(c * CHUNK, k, u_g, e)),
+                .for_each(|(c, (((k, u_g), e), eps_at))| {
+                    let chunk = FluidChunk {
+                        start: c * CHUNK,
+                        k,
+                        u_g,
+                        e,
+                        eps_at,
+                    };
+                    self.particle_fluid_chunk(&input, chunk);
+                }),
         }
+        st.eps_at.at = eps_at;
         Ok(report)
-    }
-
-    /// The particle fluid state of the particles from `start` on, one per entry of
-    /// `k`, `u_g` and `e`; with the cells' Sauter mean if `mean`.
-    #[allow(clippy::too_many_arguments)]
-    fn particle_fluid_chunk(
-        &self,
-        st: &Stencils,
-        gas: &GasSolver,
-        eps: &[f64],
-        p: &Particles,
-        mean: bool,
-        start: usize,
-        k: &mut [f64],
-        u_g: &mut [[f64; 3]],
-        e: &mut [f64],
-    ) {
-        let (density, mu) = (gas.density(), gas.settings().mu);
-        for j in 0..k.len() {
-            let i = start + j;
-            // The gas density of the particle's cell (the same everywhere when it is
-            // constant).
-            let rho = density[st.cell[i]];
-            let ug = self.gas_velocity_of(st, i);
-            let eps_g = self
-                .porosity_of(st, eps, i)
-                .clamp(self.settings.eps_min, 1.0);
-            let v = p.vel[i];
-            let slip =
-                ((ug[0] - v[0]).powi(2) + (ug[1] - v[1]).powi(2) + (ug[2] - v[2]).powi(2)).sqrt();
-            let d_i = 2.0 * p.radius[i];
-            let s = DragState {
-                eps_g,
-                slip,
-                d_p: d_i,
-                rho_g: rho,
-                mu_g: mu,
-            };
-            let (drag, formulation) = (self.settings.drag, self.settings.formulation);
-            let kd = if mean {
-                let d_mean = self.mean_diameter_of(st, i);
-                let at_mean = DragState { d_p: d_mean, ..s };
-                s.particle_volume()
-                    * drag.beta_per_solid_fraction(&at_mean)
-                    * formulation.polydisperse_factor(d_i / d_mean, eps_g)
-            } else {
-                drag.force_coefficient(&s)
-            };
-            k[j] = formulation.from_seed(kd, eps_g);
-            u_g[j] = ug;
-            e[j] = eps_g;
-        }
     }
 
     /// The fluid force on each particle into `f` (one per particle), eq. 8 (plus
@@ -601,13 +580,26 @@ impl Coupler {
         }
         // The gas's own cell velocity: the split `A u_c - b` must give back the
         // particles' sum at the gas's state (see `total_exchange`).
+        // `GasSolver::cell_velocity`, the mean of the cell's two faces, from the faces
+        // kept per cell.
+        let u: [&[f64]; 3] = std::array::from_fn(|d| gas.velocity(d));
         for c in 0..n {
-            let uc = gas.cell_velocity(c);
+            let uc = self.cell_velocity(&u, c);
             for d in 0..3 {
                 ex.explicit[c][d] = ex.implicit[c] * uc[d] - ex.explicit[c][d];
             }
         }
         Ok(report)
+    }
+}
+
+/// `Σ w v[c]` over the entries `(c, w)` of a stencil (`Iterator::sum`, in their order),
+/// written out for four entries.
+#[inline(always)]
+fn weighted_sum(e: &[(usize, f64)], v: &[f64]) -> f64 {
+    match <&[(usize, f64); 4]>::try_from(e) {
+        Ok(e) => e.iter().map(|&(c, w)| w * v[c]).sum(),
+        Err(_) => e.iter().map(|&(c, w)| w * v[c]).sum(),
     }
 }
 

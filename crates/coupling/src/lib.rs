@@ -54,6 +54,7 @@
 
 mod coupler;
 mod error;
+mod porosity_at;
 mod sizes;
 mod stencil;
 

@@ -2,6 +2,7 @@
 //! their weights, built once at the particles' positions and reused by every coupling
 //! call at those positions.
 
+use crate::porosity_at::PorosityAt;
 use crate::sizes::CellSizes;
 use crate::{Interpolation, PorosityScheme};
 use dem_contact::{Par, Particles};
@@ -289,6 +290,63 @@ fn inside(x: [f64; 3], size: [f64; 3]) -> bool {
     (0..3).all(|d| x[d] >= 0.0 && x[d] <= size[d])
 }
 
+/// Calls `f(index, weight)` for the entries of the stencil `e` in their order, written
+/// out for the four of a particle inside a planar grid.
+#[inline(always)]
+pub(crate) fn each(e: &[Entry], mut f: impl FnMut(usize, f64)) {
+    if let Ok(e) = <&[Entry; 4]>::try_from(e) {
+        for &(c, w) in e {
+            f(c, w);
+        }
+    } else {
+        for &(c, w) in e {
+            f(c, w);
+        }
+    }
+}
+
+/// The stencils of a planar grid with linear interpolation ([`Stencils::plane_linear`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PlaneLinear<'a> {
+    /// Per particle, the cell weights (slots 0..4) and the face weights of x (4..8)
+    /// and y (8..12).
+    pub slots: &'a [[Entry; 12]],
+    /// Per particle, the counts of its three stencils.
+    pub count: &'a [[u8; 3]],
+    /// The positions, for a [`DIRECT`] face stencil.
+    pub pos: &'a [[f64; 3]],
+}
+
+impl PlaneLinear<'_> {
+    /// [`Stencils::face_velocity`] of component `d` (0 or 1) of particle `i`, from its
+    /// slots `e` and counts `m`.
+    #[inline(always)]
+    pub fn face_velocity(
+        &self,
+        g: &Grid,
+        i: usize,
+        e: &[Entry; 12],
+        m: &[u8; 3],
+        d: usize,
+        vel: &[f64],
+    ) -> f64 {
+        let count = m[1 + d];
+        if count == DIRECT {
+            return face_velocity_direct(g, d, self.pos[i], vel);
+        }
+        let e = &e[4 + 4 * d..8 + 4 * d];
+        let mut u = 0.0;
+        each(&e[..usize::from(count).min(4)], |f, ww| u += ww * vel[f]);
+        u
+    }
+
+    /// The cell weights of particle `i` from its slots `e` and counts `m`.
+    #[inline(always)]
+    pub fn cic<'e>(e: &'e [Entry; 12], m: &[u8; 3]) -> &'e [Entry] {
+        &e[..usize::from(m[0]).min(4)]
+    }
+}
+
 /// What a set of stencils was built for.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Key {
@@ -424,6 +482,9 @@ pub struct Stencils {
     /// Whether the radii are all equal, and the cells' Sauter moments at these
     /// positions (for the cell-mean drag of a polydisperse bed).
     pub(crate) sizes: CellSizes,
+    /// The porosity at each particle, kept for the next particle fluid state call at
+    /// these positions.
+    pub(crate) eps_at: PorosityAt,
 }
 
 impl Stencils {
@@ -462,6 +523,23 @@ impl Stencils {
         (m != DIRECT).then(|| &self.entries[start..start + usize::from(m)])
     }
 
+    /// The stencils of a planar grid read with linear interpolation, per particle as one
+    /// array (its cell weights, then its face weights of x and of y, four slots each)
+    /// with their three counts; `None` for any other layout.
+    pub(crate) fn plane_linear(&self) -> Option<PlaneLinear<'_>> {
+        let layout = self.layout;
+        if layout.stride != 4 || layout.per_particle != 3 {
+            return None;
+        }
+        let (slots, _) = self.entries.as_chunks::<12>();
+        let (count, _) = self.count.as_chunks::<3>();
+        Some(PlaneLinear {
+            slots,
+            count,
+            pos: &self.pos,
+        })
+    }
+
     /// The cell-centre weights of particle `i` (never [`DIRECT`]: centre weights are
     /// finite at every position).
     #[inline]
@@ -478,9 +556,7 @@ impl Stencils {
         match self.stencil(i, 1 + d) {
             Some(e) => {
                 let mut u = 0.0;
-                for &(f, ww) in e {
-                    u += ww * vel[f];
-                }
+                each(e, |f, ww| u += ww * vel[f]);
                 u
             }
             None => face_velocity_direct(g, d, self.pos[i], vel),
@@ -519,6 +595,7 @@ impl Stencils {
         self.key = Some(key);
         self.layout = layout;
         self.sizes.moved();
+        self.eps_at.moved();
         let n = pos.len();
         // Every slot is overwritten below: resizing only grows or shrinks.
         self.pos.resize(n, [0.0; 3]);

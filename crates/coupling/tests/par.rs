@@ -55,11 +55,17 @@ fn pass(c: &Coupler, gas: &GasSolver, p: &Particles, par: Par) -> Vec<u64> {
         .unwrap();
     let mut ex = Exchange::none(n);
     c.exchange_par(&mut st, gas, &pf, p, &mut ex, par).unwrap();
+    // Again at the same positions, as after the gas step: the porosity at the
+    // particles is the first call's.
+    let k_first = pf.k.clone();
+    c.particle_fluid_par(&mut st, gas, &eps, p, &mut pf, par)
+        .unwrap();
     let mut f = vec![[0.0; 3]; p.len()];
     c.forces_par(&mut st, gas, &pf, p, &mut f, par).unwrap();
     let flat = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<_>>();
     [
         eps,
+        k_first,
         pf.k,
         flat(&pf.u_g),
         pf.eps,
