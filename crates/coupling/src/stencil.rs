@@ -106,7 +106,15 @@ impl PlaneAxis {
     /// [`face_axis_weights`] of `q = x / h`.
     #[inline]
     fn face(self, q: f64) -> [(usize, f64); 2] {
-        let s = q.clamp(0.0, self.last_face);
+        // `q.clamp(0.0, n)` without its check of the bounds (0 < n): the same value,
+        // NaN and −0 kept.
+        let s = if q < 0.0 {
+            0.0
+        } else if q > self.last_face {
+            self.last_face
+        } else {
+            q
+        };
         // `s` is in [0, n] (or NaN, which casts to 0), as in `face_axis_weights`.
         let i = (s as i64).min(self.n as i64 - 1);
         let t = s - i as f64;
@@ -229,15 +237,25 @@ fn plane_weights(
     out: &mut [Entry],
 ) -> u8 {
     let out: &mut [Entry; 4] = (&mut out[..4]).try_into().expect("4 slots");
+    let [(i0, wx0), (i1, wx1)] = *ax;
+    let [(j0, wy0), (j1, wy1)] = *ay;
+    let all: [Entry; 4] = [
+        (i0 + nx * j0, wx0 * wy0),
+        (i1 + nx * j0, wx1 * wy0),
+        (i0 + nx * j1, wx0 * wy1),
+        (i1 + nx * j1, wx1 * wy1),
+    ];
+    // The usual case, a particle off the walls and off the centre lines: all four.
+    *out = all;
+    if (all[0].1 != 0.0) & (all[1].1 != 0.0) & (all[2].1 != 0.0) & (all[3].1 != 0.0) {
+        return 4;
+    }
     let mut m = 0;
-    for &(j, wy) in ay {
-        for &(i, wx) in ax {
-            let ww = wx * wy;
-            // Written unconditionally, kept by counting it: `m` is at most 3 before
-            // each of the four writes, so `m & 3` is `m` and needs no bounds check.
-            out[m & 3] = (i + nx * j, ww);
-            m += usize::from(ww != 0.0);
-        }
+    for e in all {
+        // Written unconditionally, kept by counting it: `m` is at most 3 before each of
+        // the four writes, so `m & 3` is `m` and needs no bounds check.
+        out[m & 3] = e;
+        m += usize::from(e.1 != 0.0);
     }
     m as u8
 }
@@ -674,16 +692,16 @@ fn build_chunk(
 }
 
 /// Whether two position lists are the same bit for bit: the differing bits of a block
-/// of positions are gathered without a branch, then the blocks are checked in turn.
+/// of coordinates are gathered without a branch, then the blocks are checked in turn.
 fn same_bits(a: &[[f64; 3]], b: &[[f64; 3]]) -> bool {
     const BLOCK: usize = 64;
+    let (a, b) = (a.as_flattened(), b.as_flattened());
     a.len() == b.len()
         && a.chunks(BLOCK).zip(b.chunks(BLOCK)).all(|(a, b)| {
-            let differ = a.iter().zip(b).fold(0u64, |acc, (x, y)| {
-                acc | (x[0].to_bits() ^ y[0].to_bits())
-                    | (x[1].to_bits() ^ y[1].to_bits())
-                    | (x[2].to_bits() ^ y[2].to_bits())
-            });
+            let differ = a
+                .iter()
+                .zip(b)
+                .fold(0u64, |acc, (x, y)| acc | (x.to_bits() ^ y.to_bits()));
             differ == 0
         })
 }
