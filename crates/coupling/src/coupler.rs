@@ -230,7 +230,7 @@ impl Coupler {
 
     /// Gas velocity of cell `c` from the face velocities `seen` (one array per
     /// component, [`GasSolver::velocity_inside`]): the mean of its two faces'.
-    #[inline]
+    #[inline(always)]
     fn cell_velocity<V: AsRef<[f64]>>(&self, seen: &[V; 3], c: usize) -> [f64; 3] {
         let faces = &self.cell_faces[c];
         let mut v = [0.0; 3];

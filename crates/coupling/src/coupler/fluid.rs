@@ -4,7 +4,7 @@
 
 use super::{Coupler, weighted_sum};
 use crate::stencil::{PlaneLinear, Stencils};
-use crate::{GasSolver, Particles};
+use crate::{GasSolver, Interpolation, Particles};
 use drag_correlations::{
     Beetstra, DiFelice, DragCorrelation, DragModel, DragState, Ehkl, Ergun, Gidaspow,
     GidaspowBlend, Tenneti, WenYu,
@@ -74,6 +74,15 @@ impl Coupler {
                         plane.face_velocity(&self.grid, i, e, m, 1, v),
                         0.0,
                     ]
+                });
+            }
+            None if self.settings.interpolation == Interpolation::Cell => {
+                self.fluid_loop(drag, input, out, |i, eps_at| {
+                    let c = st.cell[i];
+                    if let Some(eps_at) = eps_at {
+                        *eps_at = eps[c];
+                    }
+                    self.cell_velocity(&st.seen, c)
                 });
             }
             None => self.fluid_loop(drag, input, out, |i, eps_at| {
