@@ -171,12 +171,13 @@ fn build_plane_chunk<const PER: usize>(
 ) -> usize {
     let (ax, ay) = (plane.x, plane.y);
     let nx = ax.n;
-    let mut outside = 0;
+    // Counted in a pass of its own: six comparisons held across the stencils' work
+    // would take registers it needs.
+    let outside = x.iter().filter(|&&x| !plane.inside(x)).count();
     let slots = PER * 4;
     let particles = x.iter().zip(pos.iter_mut()).zip(cell.iter_mut());
     for (i, ((&x, pos), cell)) in particles.enumerate() {
         *pos = x;
-        outside += usize::from(!plane.inside(x));
         let q = [x[0] / ax.h, x[1] / ay.h];
         let (fx, fy) = (ax.face(q[0]), ay.face(q[1]));
         *cell = fx[0].0 + nx * fy[0].0;
