@@ -81,13 +81,29 @@ impl Coupler {
         })
     }
 
-    /// Calls `f(cell, weight)` for the binning weights of particle `i` (porosity and
-    /// exchange).
-    #[inline]
-    fn bin(&self, st: &Stencils, i: usize, mut f: impl FnMut(usize, f64)) {
+    /// The deposition of every particle of the stencils onto the cells, in particle
+    /// order (porosity, Sauter moments, exchange): `particle(i)` gives what particle
+    /// `i` deposits, and `cell(c, weight, &it)` is called for its binning weights.
+    #[inline(always)]
+    fn bin<S>(
+        &self,
+        st: &Stencils,
+        mut particle: impl FnMut(usize) -> S,
+        mut cell: impl FnMut(usize, f64, &S),
+    ) {
         match self.settings.porosity {
-            PorosityScheme::CentreCount => f(st.cell[i], 1.0),
-            PorosityScheme::CloudInCell => stencil::each(st.cic(i), f),
+            PorosityScheme::CentreCount => {
+                for (i, &c) in st.cell.iter().enumerate() {
+                    let it = particle(i);
+                    cell(c, 1.0, &it);
+                }
+            }
+            PorosityScheme::CloudInCell => {
+                for (i, e) in st.cic_each().enumerate() {
+                    let it = particle(i);
+                    stencil::each(e, |c, w| cell(c, w, &it));
+                }
+            }
         }
     }
 
@@ -126,10 +142,14 @@ impl Coupler {
         let report = self.refresh(st, p, par)?;
         let v_cell = self.grid.cell_volume();
         eps.iter_mut().for_each(|e| *e = 0.0);
-        for (i, r) in p.radius.iter().enumerate() {
-            let vp = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
-            self.bin(st, i, |c, ww| eps[c] += ww * vp);
-        }
+        self.bin(
+            st,
+            |i| {
+                let r = p.radius[i];
+                4.0 / 3.0 * std::f64::consts::PI * r * r * r
+            },
+            |c, ww, &vp| eps[c] += ww * vp,
+        );
         for e in eps.iter_mut() {
             *e = (1.0 - *e / v_cell).max(self.settings.eps_min);
         }
@@ -192,14 +212,17 @@ impl Coupler {
         m2.resize(n, 0.0);
         m3.clear();
         m3.resize(n, 0.0);
-        for (i, r) in p.radius.iter().enumerate() {
-            let d = 2.0 * r;
-            let (d2, d3) = (d * d, d * d * d);
-            self.bin(st, i, |c, w| {
+        self.bin(
+            st,
+            |i| {
+                let d = 2.0 * p.radius[i];
+                (d * d, d * d * d)
+            },
+            |c, w, &(d2, d3)| {
                 m2[c] += w * d2;
                 m3[c] += w * d3;
-            });
-        }
+            },
+        );
         st.sizes.m2 = m2;
         st.sizes.m3 = m3;
         st.sizes.deposited = true;
@@ -565,19 +588,23 @@ impl Coupler {
         ex.implicit.resize(n, 0.0);
         ex.explicit.clear();
         ex.explicit.resize(n, [0.0; 3]);
-        let (implicit, explicit) = (&mut ex.implicit[..], &mut ex.explicit[..]);
-        for i in 0..p.len() {
-            let k = pf.k[i];
-            let slip: [f64; 3] = std::array::from_fn(|d| pf.u_g[i][d] - p.vel[i][d]);
-            self.bin(st, i, |c, ww| {
+        // Both of the cells' length, so that one bounds check serves both.
+        let (implicit, explicit) = (&mut ex.implicit[..n], &mut ex.explicit[..n]);
+        self.bin(
+            st,
+            |i| {
+                let slip: [f64; 3] = std::array::from_fn(|d| pf.u_g[i][d] - p.vel[i][d]);
+                (pf.k[i], slip)
+            },
+            |c, ww, &(k, slip)| {
                 let kw = ww * k / v_cell;
                 implicit[c] += kw;
                 for d in 0..3 {
                     // Accumulate S_p here; converted to b below.
                     explicit[c][d] += kw * slip[d];
                 }
-            });
-        }
+            },
+        );
         // The gas's own cell velocity: the split `A u_c - b` must give back the
         // particles' sum at the gas's state (see `total_exchange`).
         // `GasSolver::cell_velocity`, the mean of the cell's two faces, from the faces

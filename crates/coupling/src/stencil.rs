@@ -559,6 +559,19 @@ impl Stencils {
         })
     }
 
+    /// The cell-centre weights of every particle, in particle order (a layout with
+    /// cell weights: cloud-in-cell binning or linear interpolation).
+    #[inline]
+    pub(crate) fn cic_each(&self) -> impl Iterator<Item = &[Entry]> {
+        let Layout {
+            stride,
+            per_particle,
+        } = self.layout;
+        let slots = self.entries.chunks_exact(stride * per_particle);
+        let counts = self.count.chunks_exact(per_particle);
+        slots.zip(counts).map(|(e, m)| &e[..usize::from(m[0])])
+    }
+
     /// The cell-centre weights of particle `i` (never [`DIRECT`]: centre weights are
     /// finite at every position).
     #[inline]
