@@ -45,7 +45,9 @@
 //! [`PorosityScheme`] (its cell weights in `Coupler::bin`, used by both the porosity
 //! and the exchange so that eq. 7 stays the exact counterpart of the particle forces)
 //! or to [`Interpolation`] (`Coupler::gas_velocity_of` and `Coupler::porosity_of`,
-//! with the weights they need built in `Stencils::build`), and extend
+//! with the weights they need built in `Stencils::build`; the particle fluid loop of
+//! `coupler/fluid.rs` reads the cell and linear schemes directly and any other
+//! through those two), and extend
 //! `tests/identities.rs`, which checks volume conservation and Newton's third law for
 //! every scheme.
 

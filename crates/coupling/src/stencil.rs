@@ -355,6 +355,8 @@ impl PlaneLinear<'_> {
         }
         let e = &e[4 + 4 * d..8 + 4 * d];
         let mut u = 0.0;
+        // A planar count other than `DIRECT` is at most 4: the `min` changes nothing
+        // but spares the slice its bounds check.
         each(&e[..usize::from(count).min(4)], |f, ww| u += ww * vel[f]);
         u
     }
@@ -362,6 +364,7 @@ impl PlaneLinear<'_> {
     /// The cell weights of particle `i` from its slots `e` and counts `m`.
     #[inline(always)]
     pub fn cic<'e>(e: &'e [Entry; 12], m: &[u8; 3]) -> &'e [Entry] {
+        // At most 4 (never `DIRECT`): the `min` only spares the bounds check.
         &e[..usize::from(m[0]).min(4)]
     }
 }
@@ -544,12 +547,18 @@ impl Stencils {
 
     /// The stencils of a planar grid read with linear interpolation, per particle as one
     /// array (its cell weights, then its face weights of x and of y, four slots each)
-    /// with their three counts; `None` for any other layout.
+    /// with their three counts; `None` for any other layout. Three stencils of four
+    /// slots are built only for linear interpolation on a planar grid (face stencils
+    /// only for linear interpolation, `build`'s `need_face`).
     pub(crate) fn plane_linear(&self) -> Option<PlaneLinear<'_>> {
         let layout = self.layout;
         if layout.stride != 4 || layout.per_particle != 3 {
             return None;
         }
+        debug_assert_eq!(
+            self.key.map(|k| k.interpolation),
+            Some(Interpolation::Linear)
+        );
         let (slots, _) = self.entries.as_chunks::<12>();
         let (count, _) = self.count.as_chunks::<3>();
         Some(PlaneLinear {
@@ -559,8 +568,9 @@ impl Stencils {
         })
     }
 
-    /// The cell-centre weights of every particle, in particle order (a layout with
-    /// cell weights: cloud-in-cell binning or linear interpolation).
+    /// The cell-centre weights of every particle, in particle order. Only for a layout
+    /// with cell weights (cloud-in-cell binning or linear interpolation): a layout
+    /// without stencils has no slots to walk.
     #[inline]
     pub(crate) fn cic_each(&self) -> impl Iterator<Item = &[Entry]> {
         let Layout {
@@ -645,6 +655,7 @@ impl Stencils {
             match (&plane, layout.per_particle) {
                 (Some(plane), 0) => build_plane_chunk::<0>(plane, x, pos, cell, out, count),
                 (Some(plane), 1) => build_plane_chunk::<1>(plane, x, pos, cell, out, count),
+                // 1 + dims with linear interpolation.
                 (Some(plane), _) => build_plane_chunk::<3>(plane, x, pos, cell, out, count),
                 (None, _) => build_chunk(&g, layout, size, x, pos, cell, out, count),
             }
@@ -662,7 +673,7 @@ impl Stencils {
                 .par_chunks(CHUNK)
                 .zip(self.pos.par_chunks_mut(CHUNK))
                 .zip(self.cell.par_chunks_mut(CHUNK))
-                .map(|((x, kept), cell)| chunk(x, kept, cell, &mut [], &mut []))
+                .map(|((x, pos_out), cell)| chunk(x, pos_out, cell, &mut [], &mut []))
                 .sum(),
             (Par::Rayon, _) => pos
                 .par_chunks(CHUNK)
@@ -670,7 +681,7 @@ impl Stencils {
                 .zip(self.cell.par_chunks_mut(CHUNK))
                 .zip(self.entries.par_chunks_mut(CHUNK * slots))
                 .zip(self.count.par_chunks_mut(CHUNK * per))
-                .map(|((((x, kept), cell), out), count)| chunk(x, kept, cell, out, count))
+                .map(|((((x, pos_out), cell), out), count)| chunk(x, pos_out, cell, out, count))
                 .sum(),
         };
     }

@@ -13,10 +13,13 @@ use drag_correlations::{
 /// What the particle fluid state of a chunk of particles reads.
 #[derive(Clone, Copy)]
 pub(super) struct FluidInput<'a> {
+    /// The stencils at the particles' positions, with the face velocities they see.
     pub(super) st: &'a Stencils,
+    /// The gas (its density and viscosity).
     pub(super) gas: &'a GasSolver,
     /// The cell porosity.
     pub(super) eps: &'a [f64],
+    /// The particles (velocities and radii).
     pub(super) p: &'a Particles,
     /// Whether the drag takes the cells' Sauter mean diameter.
     pub(super) mean: bool,
@@ -26,9 +29,13 @@ pub(super) struct FluidInput<'a> {
 
 /// The particle fluid state of the particles from `start` on, one per entry of `k`.
 pub(super) struct FluidChunk<'a> {
+    /// The index of the chunk's first particle.
     pub(super) start: usize,
+    /// `K_i` (N s/m).
     pub(super) k: &'a mut [f64],
+    /// The gas velocity at each particle (m/s).
     pub(super) u_g: &'a mut [[f64; 3]],
+    /// The porosity at each particle, floored at `eps_min`.
     pub(super) e: &'a mut [f64],
     /// The porosity at each particle before the floor, read or to be read.
     pub(super) eps_at: &'a mut [f64],
