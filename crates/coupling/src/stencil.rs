@@ -2,6 +2,7 @@
 //! their weights, built once at the particles' positions and reused by every coupling
 //! call at those positions.
 
+use crate::porosity_at::PorosityAt;
 use crate::sizes::CellSizes;
 use crate::{Interpolation, PorosityScheme};
 use dem_contact::{Par, Particles};
@@ -59,6 +60,153 @@ fn face_axis_weights(q: f64, n: usize) -> [(usize, f64); 2] {
 /// The axis weights of a direction the grid does not resolve (z of a planar grid).
 const UNRESOLVED: [(usize, f64); 2] = [(0, 1.0), (0, 0.0)];
 
+/// One resolved axis of a planar grid with its counts converted to `f64` once: the
+/// weights of [`axis_weights`] and [`face_axis_weights`], the same operations on the
+/// same values, without the per-particle conversions and the generic axis loop.
+#[derive(Debug, Clone, Copy)]
+struct PlaneAxis {
+    /// Cells along the axis.
+    n: usize,
+    /// Cell size (m).
+    h: f64,
+    /// The last cell centre in cell-centre units, `n − 1`.
+    last_centre: f64,
+    /// The last face in face units, `n`.
+    last_face: f64,
+}
+
+impl PlaneAxis {
+    fn new(n: usize, h: f64) -> Self {
+        Self {
+            n,
+            h,
+            last_centre: (n - 1) as f64,
+            last_face: n as f64,
+        }
+    }
+
+    /// [`axis_weights`] of `q = x / h`.
+    #[inline]
+    fn centre(self, q: f64) -> [(usize, f64); 2] {
+        let s = q - 0.5;
+        if s.is_nan() || s <= 0.0 {
+            return [(0, 1.0), (0, 0.0)];
+        }
+        if s >= self.last_centre {
+            return [(self.n - 1, 1.0), (self.n - 1, 0.0)];
+        }
+        // `s` is in (0, n − 1): the truncation is its floor, an integer that `f64`
+        // holds exactly, so `t` is the same bits as through `usize`.
+        let i = s as i64;
+        let t = s - i as f64;
+        let i = i as usize;
+        [(i, 1.0 - t), (i + 1, t)]
+    }
+
+    /// [`face_axis_weights`] of `q = x / h`.
+    #[inline]
+    fn face(self, q: f64) -> [(usize, f64); 2] {
+        // `q.clamp(0.0, n)` without its check of the bounds (0 < n): the same value,
+        // NaN and −0 kept.
+        let s = if q < 0.0 {
+            0.0
+        } else if q > self.last_face {
+            self.last_face
+        } else {
+            q
+        };
+        // `s` is in [0, n] (or NaN, which casts to 0), as in `face_axis_weights`.
+        let i = (s as i64).min(self.n as i64 - 1);
+        let t = s - i as f64;
+        let i = i as usize;
+        [(i, 1.0 - t), (i + 1, t)]
+    }
+}
+
+/// The two resolved axes of a planar grid (one cell through z), for
+/// [`build_plane_chunk`].
+#[derive(Debug, Clone, Copy)]
+struct Plane {
+    x: PlaneAxis,
+    y: PlaneAxis,
+    /// The box `[0, n h]` of the grid per axis (m), for the outside count.
+    size: [f64; 3],
+}
+
+impl Plane {
+    /// The plane of `g`, if `g` is planar with one cell through z (the other grids take
+    /// the general [`build_particle`]).
+    fn of(g: &Grid) -> Option<Self> {
+        (g.dims == 2 && g.n[2] == 1).then(|| Self {
+            x: PlaneAxis::new(g.n[0], g.h[0]),
+            y: PlaneAxis::new(g.n[1], g.h[1]),
+            size: g.size(),
+        })
+    }
+
+    /// [`inside`] without its short circuit.
+    #[inline]
+    fn inside(&self, x: [f64; 3]) -> bool {
+        let size = self.size;
+        (x[0] >= 0.0)
+            & (x[0] <= size[0])
+            & (x[1] >= 0.0)
+            & (x[1] <= size[1])
+            & (x[2] >= 0.0)
+            & (x[2] <= size[2])
+    }
+}
+
+/// [`build_particle`] of the particles `x` of a planar grid, `PER` stencils each (0, 1 or
+/// 3), also copying the positions into `pos`; returns the count outside the grid's box.
+/// The same weights as [`build_particle`]: its z axis is [`UNRESOLVED`] with cell index 0,
+/// so the cell is `i + nx j` and the stencils those of [`build_planar`].
+fn build_plane_chunk<const PER: usize>(
+    plane: &Plane,
+    x: &[[f64; 3]],
+    pos: &mut [[f64; 3]],
+    cell: &mut [usize],
+    out: &mut [Entry],
+    count: &mut [u8],
+) -> usize {
+    let (ax, ay) = (plane.x, plane.y);
+    let nx = ax.n;
+    // Counted in a pass of its own: six comparisons held across the stencils' work
+    // would take registers it needs.
+    let outside = x.iter().filter(|&&x| !plane.inside(x)).count();
+    let slots = PER * 4;
+    let particles = x.iter().zip(pos.iter_mut()).zip(cell.iter_mut());
+    for (i, ((&x, pos), cell)) in particles.enumerate() {
+        *pos = x;
+        let q = [x[0] / ax.h, x[1] / ay.h];
+        let (fx, fy) = (ax.face(q[0]), ay.face(q[1]));
+        *cell = fx[0].0 + nx * fy[0].0;
+        if PER == 0 {
+            continue;
+        }
+        let out = &mut out[i * slots..(i + 1) * slots];
+        let count = &mut count[i * PER..(i + 1) * PER];
+        // Centre weights are finite for every position (NaN folds to the low wall).
+        let (cx, cy) = (ax.centre(q[0]), ay.centre(q[1]));
+        count[0] = plane_weights(&cx, &cy, nx, &mut out[..4]);
+        if PER == 1 {
+            continue;
+        }
+        // A NaN coordinate gives NaN face weights, which the unresolved z axis doubles.
+        count[1] = if q[0].is_nan() {
+            DIRECT
+        } else {
+            plane_weights(&fx, &cy, nx + 1, &mut out[4..8])
+        };
+        count[2] = if q[1].is_nan() {
+            DIRECT
+        } else {
+            plane_weights(&cx, &fy, nx, &mut out[8..12])
+        };
+    }
+    outside
+}
+
 /// Calls `sink(index, weight)` for every non-zero product of the three axes' weights,
 /// z outermost, with `index = i + nx (j + ny k)`.
 fn tensor_weights(
@@ -90,15 +238,25 @@ fn plane_weights(
     out: &mut [Entry],
 ) -> u8 {
     let out: &mut [Entry; 4] = (&mut out[..4]).try_into().expect("4 slots");
+    let [(i0, wx0), (i1, wx1)] = *ax;
+    let [(j0, wy0), (j1, wy1)] = *ay;
+    let all: [Entry; 4] = [
+        (i0 + nx * j0, wx0 * wy0),
+        (i1 + nx * j0, wx1 * wy0),
+        (i0 + nx * j1, wx0 * wy1),
+        (i1 + nx * j1, wx1 * wy1),
+    ];
+    // The usual case, a particle off the walls and off the centre lines: all four.
+    *out = all;
+    if (all[0].1 != 0.0) & (all[1].1 != 0.0) & (all[2].1 != 0.0) & (all[3].1 != 0.0) {
+        return 4;
+    }
     let mut m = 0;
-    for &(j, wy) in ay {
-        for &(i, wx) in ax {
-            let ww = wx * wy;
-            // Written unconditionally, kept by counting it: `m` is at most 3 before
-            // each of the four writes, so `m & 3` is `m` and needs no bounds check.
-            out[m & 3] = (i + nx * j, ww);
-            m += usize::from(ww != 0.0);
-        }
+    for e in all {
+        // Written unconditionally, kept by counting it: `m` is at most 3 before each of
+        // the four writes, so `m & 3` is `m` and needs no bounds check.
+        out[m & 3] = e;
+        m += usize::from(e.1 != 0.0);
     }
     m as u8
 }
@@ -149,6 +307,66 @@ fn face_velocity_direct(g: &Grid, d: usize, x: [f64; 3], vel: &[f64]) -> f64 {
 /// Whether `x` lies in the box `[0, size]` along every axis (false for NaN).
 fn inside(x: [f64; 3], size: [f64; 3]) -> bool {
     (0..3).all(|d| x[d] >= 0.0 && x[d] <= size[d])
+}
+
+/// Calls `f(index, weight)` for the entries of the stencil `e` in their order, written
+/// out for the four of a particle inside a planar grid.
+#[inline(always)]
+pub(crate) fn each(e: &[Entry], mut f: impl FnMut(usize, f64)) {
+    if let Ok(e) = <&[Entry; 4]>::try_from(e) {
+        for &(c, w) in e {
+            f(c, w);
+        }
+    } else {
+        for &(c, w) in e {
+            f(c, w);
+        }
+    }
+}
+
+/// The stencils of a planar grid with linear interpolation ([`Stencils::plane_linear`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PlaneLinear<'a> {
+    /// Per particle, the cell weights (slots 0..4) and the face weights of x (4..8)
+    /// and y (8..12).
+    pub slots: &'a [[Entry; 12]],
+    /// Per particle, the counts of its three stencils.
+    pub count: &'a [[u8; 3]],
+    /// The positions, for a [`DIRECT`] face stencil.
+    pub pos: &'a [[f64; 3]],
+}
+
+impl PlaneLinear<'_> {
+    /// [`Stencils::face_velocity`] of component `d` (0 or 1) of particle `i`, from its
+    /// slots `e` and counts `m`.
+    #[inline(always)]
+    pub fn face_velocity(
+        &self,
+        g: &Grid,
+        i: usize,
+        e: &[Entry; 12],
+        m: &[u8; 3],
+        d: usize,
+        vel: &[f64],
+    ) -> f64 {
+        let count = m[1 + d];
+        if count == DIRECT {
+            return face_velocity_direct(g, d, self.pos[i], vel);
+        }
+        let e = &e[4 + 4 * d..8 + 4 * d];
+        let mut u = 0.0;
+        // A planar count other than `DIRECT` is at most 4: the `min` changes nothing
+        // but spares the slice its bounds check.
+        each(&e[..usize::from(count).min(4)], |f, ww| u += ww * vel[f]);
+        u
+    }
+
+    /// The cell weights of particle `i` from its slots `e` and counts `m`.
+    #[inline(always)]
+    pub fn cic<'e>(e: &'e [Entry; 12], m: &[u8; 3]) -> &'e [Entry] {
+        // At most 4 (never `DIRECT`): the `min` only spares the bounds check.
+        &e[..usize::from(m[0]).min(4)]
+    }
 }
 
 /// What a set of stencils was built for.
@@ -286,6 +504,9 @@ pub struct Stencils {
     /// Whether the radii are all equal, and the cells' Sauter moments at these
     /// positions (for the cell-mean drag of a polydisperse bed).
     pub(crate) sizes: CellSizes,
+    /// The porosity at each particle, kept for the next particle fluid state call at
+    /// these positions.
+    pub(crate) eps_at: PorosityAt,
 }
 
 impl Stencils {
@@ -324,6 +545,43 @@ impl Stencils {
         (m != DIRECT).then(|| &self.entries[start..start + usize::from(m)])
     }
 
+    /// The stencils of a planar grid read with linear interpolation, per particle as one
+    /// array (its cell weights, then its face weights of x and of y, four slots each)
+    /// with their three counts; `None` for any other layout. Three stencils of four
+    /// slots are built only for linear interpolation on a planar grid (face stencils
+    /// only for linear interpolation, `build`'s `need_face`).
+    pub(crate) fn plane_linear(&self) -> Option<PlaneLinear<'_>> {
+        let layout = self.layout;
+        if layout.stride != 4 || layout.per_particle != 3 {
+            return None;
+        }
+        debug_assert_eq!(
+            self.key.map(|k| k.interpolation),
+            Some(Interpolation::Linear)
+        );
+        let (slots, _) = self.entries.as_chunks::<12>();
+        let (count, _) = self.count.as_chunks::<3>();
+        Some(PlaneLinear {
+            slots,
+            count,
+            pos: &self.pos,
+        })
+    }
+
+    /// The cell-centre weights of every particle, in particle order. Only for a layout
+    /// with cell weights (cloud-in-cell binning or linear interpolation): a layout
+    /// without stencils has no slots to walk.
+    #[inline]
+    pub(crate) fn cic_each(&self) -> impl Iterator<Item = &[Entry]> {
+        let Layout {
+            stride,
+            per_particle,
+        } = self.layout;
+        let slots = self.entries.chunks_exact(stride * per_particle);
+        let counts = self.count.chunks_exact(per_particle);
+        slots.zip(counts).map(|(e, m)| &e[..usize::from(m[0])])
+    }
+
     /// The cell-centre weights of particle `i` (never [`DIRECT`]: centre weights are
     /// finite at every position).
     #[inline]
@@ -340,9 +598,7 @@ impl Stencils {
         match self.stencil(i, 1 + d) {
             Some(e) => {
                 let mut u = 0.0;
-                for &(f, ww) in e {
-                    u += ww * vel[f];
-                }
+                each(e, |f, ww| u += ww * vel[f]);
                 u
             }
             None => face_velocity_direct(g, d, self.pos[i], vel),
@@ -381,54 +637,98 @@ impl Stencils {
         self.key = Some(key);
         self.layout = layout;
         self.sizes.moved();
-        self.pos.clear();
-        self.pos.extend_from_slice(pos);
+        self.eps_at.moved();
         let n = pos.len();
+        // Every slot is overwritten below: resizing only grows or shrinks.
+        self.pos.resize(n, [0.0; 3]);
         self.cell.resize(n, 0);
         self.count.resize(n * layout.per_particle, 0);
         self.entries
             .resize(n * layout.per_particle * layout.stride, (0, 0.0));
+        let plane = Plane::of(&g);
         let size = g.size();
-        let chunk = |x: &[[f64; 3]], cell: &mut [usize], out: &mut [Entry], count: &mut [u8]| {
-            let mut outside = 0;
-            let (per, slots) = (layout.per_particle, layout.per_particle * layout.stride);
-            for (i, &x) in x.iter().enumerate() {
-                outside += usize::from(!inside(x, size));
-                cell[i] = build_particle(
-                    &g,
-                    layout,
-                    x,
-                    &mut out[i * slots..(i + 1) * slots],
-                    &mut count[i * per..(i + 1) * per],
-                );
+        let chunk = |x: &[[f64; 3]],
+                     pos: &mut [[f64; 3]],
+                     cell: &mut [usize],
+                     out: &mut [Entry],
+                     count: &mut [u8]| {
+            match (&plane, layout.per_particle) {
+                (Some(plane), 0) => build_plane_chunk::<0>(plane, x, pos, cell, out, count),
+                (Some(plane), 1) => build_plane_chunk::<1>(plane, x, pos, cell, out, count),
+                // 1 + dims with linear interpolation.
+                (Some(plane), _) => build_plane_chunk::<3>(plane, x, pos, cell, out, count),
+                (None, _) => build_chunk(&g, layout, size, x, pos, cell, out, count),
             }
-            outside
         };
         let (per, slots) = (layout.per_particle, layout.per_particle * layout.stride);
         self.outside = match (par, per) {
-            (Par::Seq, _) => chunk(pos, &mut self.cell, &mut self.entries, &mut self.count),
+            (Par::Seq, _) => chunk(
+                pos,
+                &mut self.pos,
+                &mut self.cell,
+                &mut self.entries,
+                &mut self.count,
+            ),
             (Par::Rayon, 0) => pos
                 .par_chunks(CHUNK)
+                .zip(self.pos.par_chunks_mut(CHUNK))
                 .zip(self.cell.par_chunks_mut(CHUNK))
-                .map(|(x, cell)| chunk(x, cell, &mut [], &mut []))
+                .map(|((x, pos_out), cell)| chunk(x, pos_out, cell, &mut [], &mut []))
                 .sum(),
             (Par::Rayon, _) => pos
                 .par_chunks(CHUNK)
+                .zip(self.pos.par_chunks_mut(CHUNK))
                 .zip(self.cell.par_chunks_mut(CHUNK))
                 .zip(self.entries.par_chunks_mut(CHUNK * slots))
                 .zip(self.count.par_chunks_mut(CHUNK * per))
-                .map(|(((x, cell), out), count)| chunk(x, cell, out, count))
+                .map(|((((x, pos_out), cell), out), count)| chunk(x, pos_out, cell, out, count))
                 .sum(),
         };
     }
 }
 
-/// Whether two position lists are the same bit for bit.
+/// [`build_particle`] of the particles `x` on any grid, also copying the positions into
+/// `pos`; returns the count outside the box `[0, size]`.
+#[allow(clippy::too_many_arguments)]
+fn build_chunk(
+    g: &Grid,
+    layout: Layout,
+    size: [f64; 3],
+    x: &[[f64; 3]],
+    pos: &mut [[f64; 3]],
+    cell: &mut [usize],
+    out: &mut [Entry],
+    count: &mut [u8],
+) -> usize {
+    let mut outside = 0;
+    let (per, slots) = (layout.per_particle, layout.per_particle * layout.stride);
+    for (i, &x) in x.iter().enumerate() {
+        pos[i] = x;
+        outside += usize::from(!inside(x, size));
+        cell[i] = build_particle(
+            g,
+            layout,
+            x,
+            &mut out[i * slots..(i + 1) * slots],
+            &mut count[i * per..(i + 1) * per],
+        );
+    }
+    outside
+}
+
+/// Whether two position lists are the same bit for bit: the differing bits of a block
+/// of coordinates are gathered without a branch, then the blocks are checked in turn.
 fn same_bits(a: &[[f64; 3]], b: &[[f64; 3]]) -> bool {
+    const BLOCK: usize = 64;
+    let (a, b) = (a.as_flattened(), b.as_flattened());
     a.len() == b.len()
-        && a.iter()
-            .zip(b)
-            .all(|(x, y)| (0..3).all(|d| x[d].to_bits() == y[d].to_bits()))
+        && a.chunks(BLOCK).zip(b.chunks(BLOCK)).all(|(a, b)| {
+            let differ = a
+                .iter()
+                .zip(b)
+                .fold(0u64, |acc, (x, y)| acc | (x.to_bits() ^ y.to_bits()));
+            differ == 0
+        })
 }
 
 #[cfg(test)]
