@@ -20,7 +20,7 @@ mod stress;
 use crate::pressure::PressureSystem;
 use crate::{Boundaries, DensityModel, Exchange, GasError, GasSettings, Grid, Top};
 use boundary::{Boundary, FaceKind};
-use convection::ConvectionStencils;
+use convection::{ConvectionScratch, ConvectionStencils};
 use density::Density;
 use diffusion::DiffusionStencils;
 use lattice::{FixedFace, Unknown};
@@ -99,8 +99,9 @@ pub struct GasSolver {
     conv: Vec<f64>,
     /// Where each control volume's convective fluxes come from, found once.
     stencils: ConvectionStencils,
-    /// The velocities and ghost values the stencils index (convection scratch).
-    ext: Vec<f64>,
+    /// The velocities and ghost values the stencils index, and the control-volume
+    /// face fluxes (convection scratch).
+    conv_scratch: ConvectionScratch,
     /// Where each unknown face's diffusion coefficients come from, found once.
     diffusion: DiffusionStencils,
     /// What each unknown face's explicit stress reads, found once.
@@ -160,7 +161,7 @@ impl GasSolver {
             nb: per_face(&grid, [0.0; 6]),
             conv: Vec::new(),
             stencils,
-            ext: Vec::new(),
+            conv_scratch: ConvectionScratch::default(),
             diffusion,
             stress,
             hs: per_face(&grid, 0.0),

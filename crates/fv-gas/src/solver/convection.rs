@@ -6,15 +6,20 @@
 //! and the classified boundary, so it is found once ([`ConvectionStencils::new`]): per
 //! unknown face and direction, the two control-volume faces (what carries the mass
 //! flux) and the five velocities along the line (lattice faces, or boundary values
-//! kept in a ghost list). The step only indexes.
+//! kept in a ghost list). Two neighbouring control volumes share the face between
+//! them: where both see the same mass flux and the same four velocities across it,
+//! it is one [`CvFace`], whose flux the step evaluates once for both (the lower one
+//! gains it, the upper one loses it: the same value with the sign flipped, as the
+//! product with the side's sign −1 or 1 gives exactly). The step only indexes.
 
 use super::GasSolver;
 use super::boundary::{Boundary, FaceKind, Tangential};
 use super::lattice::Unknown;
 use super::porosity::Porosity;
 use crate::{Convection, GasError, Grid};
+use std::collections::HashMap;
 
-fn van_leer(r: f64) -> f64 {
+fn van_leer_limiter(r: f64) -> f64 {
     (r + r.abs()) / (1.0 + r.abs())
 }
 
@@ -43,13 +48,49 @@ struct Line {
     points: [u32; 5],
 }
 
+/// A control-volume face between the lattice points `A` (below, along `e`) and `B`:
+/// what carries its mass flux and where the velocities `AA`, `A`, `B`, `BB` along its
+/// line come from (indices into the component's faces and ghosts; `AA` and `BB` may be
+/// [`NONE`], then the upwind value is not corrected).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct CvFace {
+    /// The mass flux `rho w 0.5 (u_e[a] + u_e[b])`, `w` the cell (along `d`) or edge
+    /// (across) porosity at `weight`.
+    a: u32,
+    b: u32,
+    weight: u32,
+    points: [u32; 4],
+}
+
+/// What one side of a control volume along `e` contributes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum CvSide {
+    /// Nothing (a boundary normal to the component, or no velocity to convect).
+    Nothing,
+    /// Beyond an outlet: the face's own momentum leaves (zero gradient).
+    Outlet,
+    /// The flux of the [`CvFace`] at this index of the direction's list.
+    Face(u32),
+}
+
 /// The convection stencils of every unknown face, per component.
 #[derive(Debug, Clone)]
 pub(crate) struct ConvectionStencils {
-    /// Per component: `dims` lines per unknown face, in unknown order.
-    lines: [Vec<Line>; 3],
+    /// Per component `d` and direction `e`: the distinct control-volume faces.
+    faces: [[Vec<CvFace>; 3]; 3],
+    /// Per component: `dims` pairs (low, high side) per unknown face, in unknown order.
+    sides: [Vec<[CvSide; 2]>; 3],
     /// Per component: the boundary values the lines point at beyond the faces.
     ghosts: [Vec<f64>; 3],
+}
+
+/// Work arrays of [`GasSolver::convection_field`].
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ConvectionScratch {
+    /// The component's velocities followed by its ghost values.
+    ext: Vec<f64>,
+    /// Per direction: the flux of each control-volume face, per unit volume.
+    flux: [Vec<f64>; 3],
 }
 
 /// Lengths and strides of the lattice of one velocity component's faces.
@@ -205,7 +246,8 @@ impl ConvectionStencils {
         por: &Porosity,
         unknown: &[Vec<Unknown>; 3],
     ) -> Result<Self, GasError> {
-        let mut lines: [Vec<Line>; 3] = Default::default();
+        let mut faces: [[Vec<CvFace>; 3]; 3] = Default::default();
+        let mut sides: [Vec<[CvSide; 2]>; 3] = Default::default();
         let mut ghosts: [Vec<f64>; 3] = Default::default();
         for d in 0..grid.dims {
             let mut b = Builder {
@@ -215,39 +257,92 @@ impl ConvectionStencils {
                 lat: std::array::from_fn(|e| FaceLattice::new(grid, e)),
                 ghosts: Vec::new(),
             };
+            let mut found: [HashMap<CvFace, u32>; 3] = Default::default();
             for x in &unknown[d] {
                 for e in 0..grid.dims {
-                    lines[d].push(b.line(d, e, x.f)?);
+                    let line = b.line(d, e, x.f)?;
+                    let side = |s: usize, faces: &mut Vec<CvFace>, found: &mut HashMap<_, _>| {
+                        cv_side(&line, s, faces, found)
+                    };
+                    let low = side(0, &mut faces[d][e], &mut found[e])?;
+                    let high = side(1, &mut faces[d][e], &mut found[e])?;
+                    sides[d].push([low, high]);
                 }
             }
             ghosts[d] = b.ghosts;
         }
-        Ok(Self { lines, ghosts })
+        Ok(Self {
+            faces,
+            sides,
+            ghosts,
+        })
     }
+}
+
+/// What side `s` (0 low, 1 high) of `line` contributes: its control-volume face,
+/// added to `faces` unless `found` already has it.
+fn cv_side(
+    line: &Line,
+    s: usize,
+    faces: &mut Vec<CvFace>,
+    found: &mut HashMap<CvFace, u32>,
+) -> Result<CvSide, GasError> {
+    let (a, b, weight) = match line.sides[s] {
+        Carrier::Nothing => return Ok(CvSide::Nothing),
+        Carrier::Outlet => return Ok(CvSide::Outlet),
+        Carrier::Flux { a, b, weight } => (a, b, weight),
+    };
+    let points: [u32; 4] = std::array::from_fn(|i| line.points[s + i]);
+    // Without both velocities next to the face nothing is convected through it.
+    if points[1] == NONE || points[2] == NONE {
+        return Ok(CvSide::Nothing);
+    }
+    let face = CvFace {
+        a,
+        b,
+        weight,
+        points,
+    };
+    let next = index(faces.len())?;
+    let at = *found.entry(face).or_insert(next);
+    if at == next {
+        faces.push(face);
+    }
+    Ok(CvSide::Face(at))
 }
 
 impl GasSolver {
     /// Net convective outflow per unit volume of every unknown `d`-face into `conv`
-    /// (zero on fixed faces). `ext` is scratch: the `d`-velocities and ghost values.
-    pub(super) fn convection_field(&self, d: usize, conv: &mut Vec<f64>, ext: &mut Vec<f64>) {
+    /// (zero on fixed faces).
+    pub(super) fn convection_field(
+        &self,
+        d: usize,
+        conv: &mut Vec<f64>,
+        scratch: &mut ConvectionScratch,
+    ) {
         let g = &self.grid;
         conv.clear();
         conv.resize(g.faces(d), 0.0);
+        let ext = &mut scratch.ext;
         ext.clear();
         ext.extend_from_slice(&self.u[d]);
         ext.extend_from_slice(&self.stencils.ghosts[d]);
-        let lines = &self.stencils.lines[d];
-        for (x, lines) in self.unknown[d].iter().zip(lines.chunks_exact(g.dims)) {
+        for e in 0..g.dims {
+            self.cv_fluxes(d, e, ext, &mut scratch.flux[e]);
+        }
+        let flux = &scratch.flux;
+        let sides = &self.stencils.sides[d];
+        for (x, sides) in self.unknown[d].iter().zip(sides.chunks_exact(g.dims)) {
             conv[x.f] = (0..g.dims)
-                .map(|e| self.convection_term(d, e, x.f, &lines[e], ext))
+                .map(|e| self.convection_term(d, e, x.f, sides[e], &flux[e]))
                 .sum();
         }
     }
 
-    /// Net convective outflow of `rho eps u_d` from the control volume of the `d`-face
-    /// `f`, per unit volume, through its two faces normal to `e` (stencil `line`).
-    #[inline]
-    fn convection_term(&self, d: usize, e: usize, f: usize, line: &Line, ext: &[f64]) -> f64 {
+    /// The flux `m phi / h` of every control-volume face of component `d` normal to
+    /// `e` into `out`: the mass flux `m` times the convected `u_d` (`ext`: the
+    /// velocities and ghosts), per unit volume.
+    fn cv_fluxes(&self, d: usize, e: usize, ext: &[f64], out: &mut Vec<f64>) {
         let h = self.grid.h[e];
         // Porosity and density where the mass flux crosses: at cell centres along the
         // component, on the lattice edges across it.
@@ -257,55 +352,64 @@ impl GasSolver {
             let pl = super::porosity::plane_of(d, e);
             (self.por.edges(d, e), &self.density.edge[pl][..])
         };
+        let u = &self.u[e];
+        let van_leer = self.settings.convection == Convection::VanLeer;
+        out.clear();
+        out.extend(self.stencils.faces[d][e].iter().map(|cv| {
+            let w = cv.weight as usize;
+            let m = rho[w] * weights[w] * (0.5 * (u[cv.a as usize] + u[cv.b as usize]));
+            (m * reconstruct(&cv.points, m, ext, van_leer)) / h
+        }));
+    }
+
+    /// Net convective outflow of `rho eps u_d` from the control volume of the `d`-face
+    /// `f`, per unit volume, through its two faces normal to `e` (`sides`, whose fluxes
+    /// are in `flux`).
+    #[inline]
+    fn convection_term(
+        &self,
+        d: usize,
+        e: usize,
+        f: usize,
+        sides: [CvSide; 2],
+        flux: &[f64],
+    ) -> f64 {
         let mut net = 0.0;
-        for (carrier, s) in line.sides.iter().zip([-1isize, 1]) {
-            let m = match *carrier {
-                Carrier::Nothing => continue,
-                Carrier::Outlet => {
-                    let uo = ext[f];
-                    let rho_f = self.density.face[d][f];
-                    net += rho_f * self.por.face(d, f) * uo.max(0.0) * uo / h;
-                    continue;
-                }
-                Carrier::Flux { a, b, weight } => {
-                    let u = &self.u[e];
-                    let w = weight as usize;
-                    rho[w] * weights[w] * (0.5 * (u[a as usize] + u[b as usize]))
-                }
-            };
-            if let Some(phi) = self.reconstruct(&line.points, s, m, ext) {
-                net += s as f64 * m * phi / h;
+        match sides[0] {
+            CvSide::Face(i) => net += -flux[i as usize],
+            CvSide::Nothing | CvSide::Outlet => {}
+        }
+        match sides[1] {
+            CvSide::Face(i) => net += flux[i as usize],
+            CvSide::Outlet => {
+                let uo = self.u[d][f];
+                let rho_f = self.density.face[d][f];
+                net += rho_f * self.por.face(d, f) * uo.max(0.0) * uo / self.grid.h[e];
             }
+            CvSide::Nothing => {}
         }
         net
     }
+}
 
-    /// The convected `u_d` at the control-volume face on side `s` carrying the mass flux
-    /// `m`: the upwind value, corrected by the van Leer limiter if chosen.
-    #[inline]
-    fn reconstruct(&self, points: &[u32; 5], s: isize, m: f64, ext: &[f64]) -> Option<f64> {
-        // Points along e: the CV face lies between `left` (= lo side) and `right`.
-        let (left, right) = if s < 0 { (-1isize, 0isize) } else { (0, 1) };
-        let (up, down, far) = if m >= 0.0 {
-            (left, right, left - 1)
-        } else {
-            (right, left, right + 1)
-        };
-        let at = |offset: isize| -> Option<f64> {
-            let i = points[(offset + 2) as usize];
-            (i != NONE).then(|| ext[i as usize])
-        };
-        let phi_u = at(up)?;
-        let phi_d = at(down)?;
-        let mut phi = phi_u;
-        if self.settings.convection == Convection::VanLeer
-            && let Some(phi_uu) = at(far)
-        {
-            let den = phi_d - phi_u;
-            if den != 0.0 {
-                phi += 0.5 * van_leer((phi_u - phi_uu) / den) * den;
-            }
+/// The convected `u_d` at a control-volume face with the velocities `points` (`AA`, `A`,
+/// `B`, `BB`) carrying the mass flux `m`: the upwind value, corrected by the van Leer
+/// limiter if chosen.
+#[inline]
+fn reconstruct(points: &[u32; 4], m: f64, ext: &[f64], van_leer: bool) -> f64 {
+    let (up, down, far) = if m >= 0.0 {
+        (points[1], points[2], points[0])
+    } else {
+        (points[2], points[1], points[3])
+    };
+    let (phi_u, phi_d) = (ext[up as usize], ext[down as usize]);
+    let mut phi = phi_u;
+    if van_leer && far != NONE {
+        let phi_uu = ext[far as usize];
+        let den = phi_d - phi_u;
+        if den != 0.0 {
+            phi += 0.5 * van_leer_limiter((phi_u - phi_uu) / den) * den;
         }
-        Some(phi)
     }
+    phi
 }

@@ -13,9 +13,9 @@ impl GasSolver {
         self.stress.refresh(&g, &self.u);
         for d in 0..g.dims {
             let mut conv = std::mem::take(&mut self.conv);
-            let mut ext = std::mem::take(&mut self.ext);
-            self.convection_field(d, &mut conv, &mut ext);
-            self.ext = ext;
+            let mut scratch = std::mem::take(&mut self.conv_scratch);
+            self.convection_field(d, &mut conv, &mut scratch);
+            self.conv_scratch = scratch;
             for k in 0..self.unknown[d].len() {
                 let f = self.unknown[d][k].f;
                 self.assemble_face(d, k, conv[f], dt, ex);
