@@ -92,7 +92,7 @@ pub struct GasSolver {
     /// Link index of each interior face (pressure matrix), per component.
     face_link: [Vec<usize>; 3],
     pressure: PressureSystem,
-    // Scratch, per component and face.
+    // The momentum equations, per component and unknown face (in unknown order).
     a_p: [Vec<f64>; 3],
     b: [Vec<f64>; 3],
     nb: [Vec<[f64; 6]>; 3],
@@ -106,7 +106,7 @@ pub struct GasSolver {
     diffusion: DiffusionStencils,
     /// What each unknown face's explicit stress reads, found once.
     stress: StressStencils,
-    /// `H / a_P` per face (PISO corrector scratch).
+    /// `H / a_P` per unknown face (PISO corrector scratch).
     hs: [Vec<f64>; 3],
     link_coef: Vec<f64>,
     diag_extra: Vec<f64>,
@@ -123,6 +123,11 @@ fn per_face<T: Clone>(grid: &Grid, v: T) -> [Vec<T>; 3] {
             Vec::new()
         }
     })
+}
+
+/// One array of `v` per unknown face of each component.
+fn per_unknown<T: Clone>(unknown: &[Vec<Unknown>; 3], v: T) -> [Vec<T>; 3] {
+    std::array::from_fn(|d| vec![v.clone(); unknown[d].len()])
 }
 
 impl GasSolver {
@@ -143,6 +148,12 @@ impl GasSolver {
         let n = grid.cells();
         let pressure = PressureSystem::new(n, links)?;
         let n_links = pressure.links.len();
+        let (a_p, b, hs) = (
+            per_unknown(&unknown, 0.0),
+            per_unknown(&unknown, 0.0),
+            per_unknown(&unknown, 0.0),
+        );
+        let nb = per_unknown(&unknown, [0.0; 6]);
         let mut gas = Self {
             grid,
             settings,
@@ -156,15 +167,15 @@ impl GasSolver {
             density,
             face_link,
             pressure,
-            a_p: per_face(&grid, 0.0),
-            b: per_face(&grid, 0.0),
-            nb: per_face(&grid, [0.0; 6]),
+            a_p,
+            b,
+            nb,
             conv: Vec::new(),
             stencils,
             conv_scratch: ConvectionScratch::default(),
             diffusion,
             stress,
-            hs: per_face(&grid, 0.0),
+            hs,
             link_coef: vec![0.0; n_links],
             diag_extra: vec![0.0; n],
             rhs: vec![0.0; n],

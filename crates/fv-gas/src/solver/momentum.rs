@@ -41,9 +41,9 @@ impl GasSolver {
             + self.explicit_stress(d, k);
         let mut nb = [0.0; 6];
         self.add_diffusion(d, k, &mut a_p, &mut b, &mut nb);
-        self.a_p[d][f] = a_p;
-        self.b[d][f] = b;
-        self.nb[d][f] = nb;
+        self.a_p[d][k] = a_p;
+        self.b[d][k] = b;
+        self.nb[d][k] = nb;
     }
 
     /// The exchange `(A, b_d)` at the `k`-th unknown `d`-face: the mean of its two
@@ -66,10 +66,11 @@ impl GasSolver {
         let g = self.grid;
         // `b − G ∂p` is fixed over the sweeps; `hs` is free until the first corrector.
         for d in 0..g.dims {
-            for x in &self.unknown[d] {
+            let (hs, b) = (&mut self.hs[d], &self.b[d]);
+            for ((x, hs), &b) in self.unknown[d].iter().zip(hs.iter_mut()).zip(b) {
                 let eps_f = self.por.face(d, x.f);
                 let gp = grad_p(&self.p, eps_f, x, g.h[d], self.settings.pressure_form);
-                self.hs[d][x.f] = self.b[d][x.f] - gp;
+                *hs = b - gp;
             }
         }
         let mut sweeps = 0;
@@ -79,8 +80,9 @@ impl GasSolver {
             let mut scale = 1e-30f64;
             for d in 0..g.dims {
                 let (hs, a_p, nb, u) = (&self.hs[d], &self.a_p[d], &self.nb[d], &mut self.u[d]);
-                for x in &self.unknown[d] {
-                    let new = (hs[x.f] + neighbour_sum(&nb[x.f], u, x, g.dims == 3)) / a_p[x.f];
+                let equations = self.unknown[d].iter().zip(hs).zip(a_p).zip(nb);
+                for (((x, &hs), &a_p), nb) in equations {
+                    let new = (hs + neighbour_sum(nb, u, x, g.dims == 3)) / a_p;
                     change = change.max((new - u[x.f]).abs());
                     scale = scale.max(new.abs());
                     u[x.f] = new;

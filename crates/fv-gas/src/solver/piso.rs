@@ -37,8 +37,14 @@ impl GasSolver {
                 &self.nb[d],
                 &self.u[d],
             );
-            for x in &self.unknown[d] {
-                hs[x.f] = (b[x.f] + neighbour_sum(&nb[x.f], u, x, g.dims == 3)) / a_p[x.f];
+            let equations = self.unknown[d]
+                .iter()
+                .zip(hs.iter_mut())
+                .zip(b)
+                .zip(a_p)
+                .zip(nb);
+            for ((((x, hs), &b), &a_p), nb) in equations {
+                *hs = (b + neighbour_sum(nb, u, x, g.dims == 3)) / a_p;
             }
         }
         self.assemble_pressure(dt);
@@ -48,9 +54,9 @@ impl GasSolver {
         let form = self.settings.pressure_form;
         for d in 0..g.dims {
             let (u, hs, a_p) = (&mut self.u[d], &self.hs[d], &self.a_p[d]);
-            for x in &self.unknown[d] {
+            for ((x, &hs), &a_p) in self.unknown[d].iter().zip(hs).zip(a_p) {
                 let gp = grad_p(&self.p, self.por.face(d, x.f), x, g.h[d], form);
-                u[x.f] = hs[x.f] - gp / a_p[x.f];
+                u[x.f] = hs - gp / a_p;
             }
         }
         Ok(())
@@ -124,16 +130,16 @@ impl GasSolver {
                 PressureForm::PorosityWeighted => eps_f,
             };
             let w = self.flux_weight(d, x.f);
-            let flux_h = w * (eps_f * area * self.hs[d][x.f]);
+            let flux_h = w * (eps_f * area * self.hs[d][k]);
             self.rhs[x.lo] -= flux_h;
             if x.hi == usize::MAX {
-                let c_o = w * (eps_f * area * gform / (self.a_p[d][x.f] * 0.5 * g.h[d]));
+                let c_o = w * (eps_f * area * gform / (self.a_p[d][k] * 0.5 * g.h[d]));
                 self.diag_extra[x.lo] += c_o;
                 self.rhs[x.lo] += c_o * x.p_out;
             } else {
                 self.rhs[x.hi] += flux_h;
                 self.link_coef[self.face_link[d][x.f]] =
-                    w * (eps_f * area * gform / (self.a_p[d][x.f] * g.h[d]));
+                    w * (eps_f * area * gform / (self.a_p[d][k] * g.h[d]));
             }
         }
     }
