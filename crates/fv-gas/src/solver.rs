@@ -83,6 +83,8 @@ pub struct GasSolver {
     unknown: [Vec<Unknown>; 3],
     /// The fixed faces, per component.
     fixed: [Vec<FixedFace>; 3],
+    /// Per cell and component: its low and high face.
+    cell_faces: Vec<[[usize; 2]; 3]>,
     /// Interstitial face velocities (m/s), one array per component.
     u: [Vec<f64>; 3],
     /// Cell pressure (Pa, gauge).
@@ -161,6 +163,7 @@ impl GasSolver {
             bnd,
             unknown,
             fixed,
+            cell_faces: lattice::cell_faces(&grid),
             u: per_face(&grid, 0.0),
             p: vec![0.0; n],
             por,

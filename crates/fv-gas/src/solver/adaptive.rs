@@ -21,15 +21,12 @@ impl GasSolver {
     pub(super) fn courant_rate(&self) -> (f64, usize, f64) {
         let g = &self.grid;
         let mut best = (0.0, 0, 0.0);
-        for c in 0..g.cells() {
-            let [i, j, k] = g.ijk(c);
+        for (c, faces) in self.cell_faces.iter().enumerate() {
             let mut rate = 0.0;
             let mut speed2 = 0.0;
-            for d in 0..g.dims {
-                let mut hi = [i, j, k];
-                hi[d] += 1;
-                let a = self.u[d][g.face(d, i, j, k)].abs();
-                let b = self.u[d][g.face(d, hi[0], hi[1], hi[2])].abs();
+            for (d, &[lo, hi]) in faces.iter().enumerate().take(g.dims) {
+                let a = self.u[d][lo].abs();
+                let b = self.u[d][hi].abs();
                 let m = a.max(b);
                 rate += m / g.h[d];
                 speed2 += m * m;

@@ -143,3 +143,21 @@ pub(crate) fn links(grid: &Grid, kinds: &[Vec<FaceKind>; 3]) -> (Vec<[usize; 2]>
     });
     (links, face_link)
 }
+
+/// The low and the high `d`-face of every cell, per component `d` (`[0, 0]` for a
+/// component the grid does not have), in cell order.
+pub(crate) fn cell_faces(grid: &Grid) -> Vec<[[usize; 2]; 3]> {
+    (0..grid.cells())
+        .map(|c| {
+            let [i, j, k] = grid.ijk(c);
+            std::array::from_fn(|d| {
+                if d >= grid.dims {
+                    return [0; 2];
+                }
+                let mut hi = [i, j, k];
+                hi[d] += 1;
+                [grid.face(d, i, j, k), grid.face(d, hi[0], hi[1], hi[2])]
+            })
+        })
+        .collect()
+}

@@ -154,8 +154,7 @@ impl GasSolver {
         let vol = g.cell_volume();
         let mut worst = 0.0f64;
         let (rho, rho_old) = (&self.density.cell, &self.density.cell_old);
-        for c in 0..g.cells() {
-            let [i, j, k] = g.ijk(c);
+        for (c, faces) in self.cell_faces.iter().enumerate() {
             let (mut net, mut scale) = if self.density.compressible() {
                 let (now, before) = (self.por.eps[c] * rho[c], self.por.eps_old[c] * rho_old[c]);
                 // The stored masses are large against their change: what round-off
@@ -165,12 +164,8 @@ impl GasSolver {
                 let net = vol * (self.por.eps[c] - self.por.eps_old[c]) / dt;
                 (net, net.abs())
             };
-            for d in 0..g.dims {
+            for (d, &[fl, fh]) in faces.iter().enumerate().take(g.dims) {
                 let area = g.face_area(d);
-                let mut hi = [i, j, k];
-                hi[d] += 1;
-                let fl = g.face(d, i, j, k);
-                let fh = g.face(d, hi[0], hi[1], hi[2]);
                 let out = self.flux_weight(d, fh) * (self.por.face(d, fh) * area * self.u[d][fh]);
                 let inn = self.flux_weight(d, fl) * (self.por.face(d, fl) * area * self.u[d][fl]);
                 net += out - inn;
