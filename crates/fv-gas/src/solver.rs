@@ -108,6 +108,9 @@ pub struct GasSolver {
     diffusion: DiffusionStencils,
     /// What each unknown face's explicit stress reads, found once.
     stress: StressStencils,
+    /// The pressure coefficient of each unknown face: its link's `c_f`, or at an
+    /// outlet its Dirichlet diagonal.
+    p_coef: [Vec<f64>; 3],
     /// `H / a_P` per unknown face (PISO corrector scratch).
     hs: [Vec<f64>; 3],
     link_coef: Vec<f64>,
@@ -156,6 +159,7 @@ impl GasSolver {
             per_unknown(&unknown, 0.0),
         );
         let nb = per_unknown(&unknown, [0.0; 6]);
+        let p_coef = per_unknown(&unknown, 0.0);
         let mut gas = Self {
             grid,
             settings,
@@ -178,6 +182,7 @@ impl GasSolver {
             conv_scratch: ConvectionScratch::default(),
             diffusion,
             stress,
+            p_coef,
             hs,
             link_coef: vec![0.0; n_links],
             diag_extra: vec![0.0; n],
@@ -401,8 +406,9 @@ impl GasSolver {
             .start_step(&self.grid, &self.unknown, &self.fixed, &self.por);
         self.assemble_momentum(dt, ex);
         let sweeps = self.predictor();
+        self.assemble_pressure_matrix(dt)?;
         for _ in 0..self.settings.correctors {
-            self.correct(dt)?;
+            self.correct(dt);
         }
         self.steps += 1;
         self.check_finite()?;

@@ -25,9 +25,59 @@ use super::momentum::{grad_p, neighbour_sum};
 use crate::{DensityModel, GasError, PressureForm};
 
 impl GasSolver {
-    /// One PISO corrector: `H = b + Σ nb u_nb` from the current velocities, the pressure
-    /// equation, then `u = (H − G ∂p)/a_P`.
-    pub(super) fn correct(&mut self, dt: f64) -> Result<(), GasError> {
+    /// The pressure matrix of the step, factorised: it depends on `a_P` and the
+    /// porosity and density of the step, not on the velocities, so all correctors share
+    /// it (and it is refactorised only when a coefficient changed).
+    pub(super) fn assemble_pressure_matrix(&mut self, dt: f64) -> Result<(), GasError> {
+        let vol = self.grid.cell_volume();
+        if self.density.compressible() {
+            let psi = self.density.psi;
+            for (diag, &eps) in self.diag_extra.iter_mut().zip(&self.por.eps) {
+                *diag = vol * eps * psi / dt;
+            }
+        } else {
+            self.diag_extra.fill(0.0);
+        }
+        for d in 0..self.grid.dims {
+            self.add_unknown_coefficients(d);
+        }
+        if !self.bnd.has_outlet && !self.density.compressible() {
+            // A closed domain: pin the first cell to 0 as the pressure reference.
+            let mean = self.link_coef.iter().sum::<f64>() / self.link_coef.len().max(1) as f64;
+            self.diag_extra[0] += mean;
+        }
+        self.pressure.set(&self.link_coef, &self.diag_extra)
+    }
+
+    /// The pressure coefficients of the unknown `d`-faces: `c_f` of each link (every
+    /// link is an interior face, so each is written), the outlets' Dirichlet diagonal.
+    fn add_unknown_coefficients(&mut self, d: usize) {
+        let g = self.grid;
+        let area = g.face_area(d);
+        for k in 0..self.unknown[d].len() {
+            let x = self.unknown[d][k];
+            let eps_f = self.por.face(d, x.f);
+            let gform = match self.settings.pressure_form {
+                PressureForm::Gradient => 1.0,
+                PressureForm::PorosityWeighted => eps_f,
+            };
+            let w = self.flux_weight(d, x.f);
+            if x.hi == usize::MAX {
+                let c_o = w * (eps_f * area * gform / (self.a_p[d][k] * 0.5 * g.h[d]));
+                self.diag_extra[x.lo] += c_o;
+                self.p_coef[d][k] = c_o;
+            } else {
+                let c = w * (eps_f * area * gform / (self.a_p[d][k] * g.h[d]));
+                self.link_coef[self.face_link[d][x.f]] = c;
+                self.p_coef[d][k] = c;
+            }
+        }
+    }
+
+    /// One PISO corrector with the factorised pressure matrix of the step:
+    /// `H = b + Σ nb u_nb` from the current velocities, the pressure equation's
+    /// right-hand side and its solution, then `u = (H − G ∂p)/a_P`.
+    pub(super) fn correct(&mut self, dt: f64) {
         let g = self.grid;
         for d in 0..g.dims {
             let (hs, b, a_p, nb, u) = (
@@ -47,8 +97,7 @@ impl GasSolver {
                 *hs = (b + neighbour_sum(nb, u, x, g.dims == 3)) / a_p;
             }
         }
-        self.assemble_pressure(dt);
-        self.pressure.set(&self.link_coef, &self.diag_extra)?;
+        self.assemble_pressure_rhs(dt);
         self.p.copy_from_slice(&self.rhs);
         self.pressure.solve(&mut self.p);
         let form = self.settings.pressure_form;
@@ -59,17 +108,14 @@ impl GasSolver {
                 u[x.f] = hs - gp / a_p;
             }
         }
-        Ok(())
     }
 
-    /// The pressure equation from continuity with `u = H/a_P − G ∂p/a_P` on the unknown
-    /// faces: link coefficients, the outlets' extra diagonal, and the right-hand side
-    /// (porosity change, prescribed and `H` fluxes).
-    fn assemble_pressure(&mut self, dt: f64) {
+    /// The right-hand side of the pressure equation from continuity with
+    /// `u = H/a_P − G ∂p/a_P` on the unknown faces: porosity change, prescribed and `H`
+    /// fluxes, the outlets' boundary pressure.
+    fn assemble_pressure_rhs(&mut self, dt: f64) {
         let g = self.grid;
         let vol = g.cell_volume();
-        self.link_coef.iter_mut().for_each(|c| *c = 0.0);
-        self.diag_extra.iter_mut().for_each(|c| *c = 0.0);
         if self.density.compressible() {
             self.add_compressibility(dt);
         } else {
@@ -81,15 +127,10 @@ impl GasSolver {
             self.add_prescribed_fluxes(d);
             self.add_unknown_fluxes(d);
         }
-        if !self.bnd.has_outlet && !self.density.compressible() {
-            // A closed domain: pin the first cell to 0 as the pressure reference.
-            let mean = self.link_coef.iter().sum::<f64>() / self.link_coef.len().max(1) as f64;
-            self.diag_extra[0] += mean;
-        }
     }
 
-    /// The ideal gas's `V ∂(eps rho)/∂t` with `rho = psi (p_ref + p)`: its part in the
-    /// new pressure on the diagonal, the rest on the right-hand side.
+    /// The ideal gas's `V ∂(eps rho)/∂t` with `rho = psi (p_ref + p)`: the rest of it
+    /// beside its part in the new pressure (on the diagonal), on the right-hand side.
     fn add_compressibility(&mut self, dt: f64) {
         let vol = self.grid.cell_volume();
         let DensityModel::IdealGas { p_ref, .. } = self.density.model else {
@@ -98,7 +139,6 @@ impl GasSolver {
         let psi = self.density.psi;
         for c in 0..self.grid.cells() {
             let (eps, eps_old) = (self.por.eps[c], self.por.eps_old[c]);
-            self.diag_extra[c] = vol * eps * psi / dt;
             self.rhs[c] = -vol * (eps * psi * p_ref - eps_old * self.density.cell_old[c]) / dt;
         }
     }
@@ -117,29 +157,20 @@ impl GasSolver {
         }
     }
 
-    /// The `H` fluxes of the unknown `d`-faces into the right-hand side, and their
-    /// pressure coefficients (links, or the outlet's Dirichlet diagonal).
+    /// The `H` fluxes of the unknown `d`-faces into the right-hand side, and at an
+    /// outlet its pressure's part (with the coefficient of the step's matrix).
     fn add_unknown_fluxes(&mut self, d: usize) {
-        let g = self.grid;
-        let area = g.face_area(d);
+        let area = self.grid.face_area(d);
         for k in 0..self.unknown[d].len() {
             let x = self.unknown[d][k];
             let eps_f = self.por.face(d, x.f);
-            let gform = match self.settings.pressure_form {
-                PressureForm::Gradient => 1.0,
-                PressureForm::PorosityWeighted => eps_f,
-            };
             let w = self.flux_weight(d, x.f);
             let flux_h = w * (eps_f * area * self.hs[d][k]);
             self.rhs[x.lo] -= flux_h;
             if x.hi == usize::MAX {
-                let c_o = w * (eps_f * area * gform / (self.a_p[d][k] * 0.5 * g.h[d]));
-                self.diag_extra[x.lo] += c_o;
-                self.rhs[x.lo] += c_o * x.p_out;
+                self.rhs[x.lo] += self.p_coef[d][k] * x.p_out;
             } else {
                 self.rhs[x.hi] += flux_h;
-                self.link_coef[self.face_link[d][x.f]] =
-                    w * (eps_f * area * gform / (self.a_p[d][k] * g.h[d]));
             }
         }
     }
