@@ -14,11 +14,22 @@ use crate::Grid;
 struct StressStencil {
     /// The cells below and above the face.
     cells: [usize; 2],
-    /// Per cell (below, above) and axis `e`: the `e`-face on the cell's low side.
-    low_face: [[usize; 3]; 2],
-    /// Per axis `e ≠ d`: the edges (in the plane of `d` and `e`) of the face's control
-    /// volume below and above along `e`.
-    edges: [[usize; 2]; 3],
+    /// Per axis `e ≠ d` (in axis order; the first `dims − 1`): what `∂/∂x_e (eps mu
+    /// ∂u_e/∂x_d)` reads.
+    cross: [Cross; 2],
+}
+
+/// The `e`-faces and edges of one cross term of a face's stress.
+#[derive(Debug, Clone, Copy, Default)]
+struct Cross {
+    /// The axis `e`.
+    e: usize,
+    /// The `e`-faces on the low side of the cells below and above the face, on the
+    /// `e`-face rows `p_e` (`[0]`, `[1]`) and `p_e + 1` (`[2]`, `[3]`).
+    faces: [usize; 4],
+    /// The edges (in the plane of `d` and `e`) of the face's control volume below and
+    /// above along `e`.
+    edges: [usize; 2],
 }
 
 /// The stress stencils of every unknown face, per component (`None` at an outlet).
@@ -104,16 +115,22 @@ fn stencil(g: &Grid, por: &Porosity, d: usize, f: usize) -> Option<StressStencil
             }
         })
     });
-    let edges = std::array::from_fn(|e| {
-        if e == d || e >= g.dims {
-            return [0; 2];
-        }
-        [p[e] as isize - 1, p[e] as isize].map(|a| por.edge_index(d, e, p, a).1)
-    });
+    let mut cross = [Cross::default(); 2];
+    for (slot, e) in (0..g.dims).filter(|&e| e != d).enumerate() {
+        let stride = {
+            let nf = g.face_dims(e);
+            [1, nf[0], nf[0] * nf[1]][e]
+        };
+        let [below, above]: [[usize; 3]; 2] = low_face;
+        cross[slot] = Cross {
+            e,
+            faces: [below[e], above[e], below[e] + stride, above[e] + stride],
+            edges: [p[e] as isize - 1, p[e] as isize].map(|a| por.edge_index(d, e, p, a).1),
+        };
+    }
     Some(StressStencil {
         cells: [g.index(lo[0], lo[1], lo[2]), g.index(p[0], p[1], p[2])],
-        low_face,
-        edges,
+        cross,
     })
 }
 
@@ -130,26 +147,20 @@ impl GasSolver {
         };
         let g = &self.grid;
         let mu = self.settings.mu;
-        let stride = &self.stress.stride;
         let [clo, chi] = st.cells;
         let (jump, div) = (&self.stress.jump, &self.stress.div);
         let (ehi, elo) = (self.por.eps[chi], self.por.eps[clo]);
         let mut t = mu * (ehi * jump[chi][d] - elo * jump[clo][d]) / g.h[d];
         t -= 2.0 / 3.0 * mu * (ehi * div[chi] - elo * div[clo]) / g.h[d];
-        for e in 0..g.dims {
-            if e == d {
-                continue;
-            }
-            // ∂u_e/∂x_d on the e-face rows p_e (row 0) and p_e + 1 (row 1) of this face.
-            let grad = |row: usize| -> f64 {
-                let shift = row * stride[e];
-                (self.u[e][st.low_face[1][e] + shift] - self.u[e][st.low_face[0][e] + shift])
-                    / g.h[d]
-            };
-            let edges = self.por.edges(d, e);
-            let up = edges[st.edges[e][1]] * grad(1);
-            let down = edges[st.edges[e][0]] * grad(0);
-            t += mu * (up - down) / g.h[e];
+        for c in &st.cross[..g.dims - 1] {
+            // ∂u_e/∂x_d on the e-face rows p_e and p_e + 1 of this face.
+            let u = &self.u[c.e];
+            let grad0 = (u[c.faces[1]] - u[c.faces[0]]) / g.h[d];
+            let grad1 = (u[c.faces[3]] - u[c.faces[2]]) / g.h[d];
+            let edges = self.por.edges(d, c.e);
+            let up = edges[c.edges[1]] * grad1;
+            let down = edges[c.edges[0]] * grad0;
+            t += mu * (up - down) / g.h[c.e];
         }
         t
     }
