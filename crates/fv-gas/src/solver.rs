@@ -115,6 +115,8 @@ pub struct GasSolver {
     hs: [Vec<f64>; 3],
     link_coef: Vec<f64>,
     diag_extra: Vec<f64>,
+    /// The flux of every face (mass residual scratch), per component.
+    face_flux: [Vec<f64>; 3],
     rhs: Vec<f64>,
     steps: u64,
 }
@@ -186,6 +188,7 @@ impl GasSolver {
             hs,
             link_coef: vec![0.0; n_links],
             diag_extra: vec![0.0; n],
+            face_flux: per_face(&grid, 0.0),
             rhs: vec![0.0; n],
             steps: 0,
         };

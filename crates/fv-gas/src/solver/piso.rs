@@ -180,7 +180,35 @@ impl GasSolver {
     /// `|Σ_f rho_f eps_f A_f u_f + V ∂(eps rho)/∂t|` for the ideal gas (with the new
     /// cell densities), relative to the largest face mass flux or stored mass rate
     /// `V eps rho/dt` (now or a step ago).
-    pub(super) fn mass_residual(&self, dt: f64) -> f64 {
+    pub(super) fn mass_residual(&mut self, dt: f64) -> f64 {
+        let mut flux = std::mem::take(&mut self.face_flux);
+        self.face_fluxes(&mut flux);
+        let worst = self.worst_imbalance(&flux, dt);
+        self.face_flux = flux;
+        worst
+    }
+
+    /// The mass (ideal gas) or volume flux `rho_f eps_f A_f u_f` of every face into
+    /// `flux`, per component.
+    fn face_fluxes(&self, flux: &mut [Vec<f64>; 3]) {
+        let g = &self.grid;
+        for (d, flux) in flux.iter_mut().enumerate().take(g.dims) {
+            let area = g.face_area(d);
+            let (eps, u) = (&self.por.face[d], &self.u[d]);
+            flux.clear();
+            if self.density.compressible() {
+                let rho = &self.density.face[d];
+                let faces = rho.iter().zip(eps).zip(u);
+                flux.extend(faces.map(|((&w, &eps), &u)| w * (eps * area * u)));
+            } else {
+                // Weight 1 (volume fluxes): the product is unchanged by it.
+                flux.extend(eps.iter().zip(u).map(|(&eps, &u)| eps * area * u));
+            }
+        }
+    }
+
+    /// [`GasSolver::mass_residual`] of the face fluxes `flux`.
+    fn worst_imbalance(&self, flux: &[Vec<f64>; 3], dt: f64) -> f64 {
         let g = &self.grid;
         let vol = g.cell_volume();
         let mut worst = 0.0f64;
@@ -195,10 +223,8 @@ impl GasSolver {
                 let net = vol * (self.por.eps[c] - self.por.eps_old[c]) / dt;
                 (net, net.abs())
             };
-            for (d, &[fl, fh]) in faces.iter().enumerate().take(g.dims) {
-                let area = g.face_area(d);
-                let out = self.flux_weight(d, fh) * (self.por.face(d, fh) * area * self.u[d][fh]);
-                let inn = self.flux_weight(d, fl) * (self.por.face(d, fl) * area * self.u[d][fl]);
+            for (flux, &[fl, fh]) in flux.iter().zip(faces).take(g.dims) {
+                let (out, inn) = (flux[fh], flux[fl]);
                 net += out - inn;
                 scale = scale.max(out.abs()).max(inn.abs());
             }
