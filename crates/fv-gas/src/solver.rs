@@ -443,7 +443,7 @@ impl GasSolver {
     /// Refuses a pressure or velocity that turned non-finite, naming the cell.
     fn check_finite(&self) -> Result<(), GasError> {
         let g = &self.grid;
-        if let Some(c) = self.p.iter().position(|x| !x.is_finite()) {
+        if let Some(c) = first_failing(&self.p, f64::is_finite) {
             return Err(GasError::NonFinite {
                 what: "pressure",
                 cell: c,
@@ -451,7 +451,7 @@ impl GasSolver {
             });
         }
         for d in 0..g.dims {
-            if let Some(f) = self.u[d].iter().position(|x| !x.is_finite()) {
+            if let Some(f) = first_failing(&self.u[d], f64::is_finite) {
                 let nf = g.face_dims(d);
                 let (i, j, k) = (f % nf[0], (f / nf[0]) % nf[1], f / (nf[0] * nf[1]));
                 return Err(GasError::NonFinite {
@@ -467,12 +467,8 @@ impl GasSolver {
     /// Refuses a cell density that is not positive (an absolute pressure
     /// `p_ref + p <= 0`), naming the cell.
     fn check_density(&self) -> Result<(), GasError> {
-        match self
-            .density
-            .cell
-            .iter()
-            .position(|&rho| rho.is_nan() || rho <= 0.0)
-        {
+        // Not `> 0` is NaN or `<= 0`.
+        match first_failing(&self.density.cell, |rho| rho > 0.0) {
             Some(index) => Err(GasError::Field {
                 field: "gas density",
                 index,
@@ -565,7 +561,7 @@ fn check_field(
     allowed: &'static str,
 ) -> Result<(), GasError> {
     check_len(field, v.len(), n, "cell")?;
-    match v.iter().position(|&x| !(x.is_finite() && ok(x))) {
+    match first_failing(v, |x| x.is_finite() & ok(x)) {
         Some(index) => Err(GasError::Field {
             field,
             index,
@@ -573,6 +569,17 @@ fn check_field(
             allowed,
         }),
         None => Ok(()),
+    }
+}
+
+/// The index of the first value of `v` that fails `ok`: one pass over all of them
+/// without a branch per value (they are almost always fine), the search only when one
+/// is not.
+fn first_failing(v: &[f64], ok: impl Fn(f64) -> bool) -> Option<usize> {
+    if v.iter().fold(true, |all, &x| all & ok(x)) {
+        None
+    } else {
+        v.iter().position(|&x| !ok(x))
     }
 }
 
