@@ -313,7 +313,7 @@ fn cv_side(
 
 impl GasSolver {
     /// Net convective outflow per unit volume of every unknown `d`-face into `conv`
-    /// (zero on fixed faces).
+    /// (indexed by face; the entries of fixed faces are left as they were).
     pub(super) fn convection_field(
         &self,
         d: usize,
@@ -321,7 +321,8 @@ impl GasSolver {
         scratch: &mut ConvectionScratch,
     ) {
         let g = &self.grid;
-        conv.clear();
+        // Every unknown face's entry is written below and only those are read: what the
+        // last component left at the others needs no clearing.
         conv.resize(g.faces(d), 0.0);
         let ext = &mut scratch.ext;
         ext.clear();
