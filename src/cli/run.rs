@@ -390,11 +390,12 @@ pub fn prepare(a: PrepareArgs) -> Result<(), CliError> {
 
 #[derive(Debug, clap::Args)]
 pub struct SceneCmdArgs {
-    /// Speed-accuracy preset: quick (fluid step 2e-5 s with the adaptive gas step, 10
-    /// DEM steps per collision, Euler), seed (the seed's settings), fine (fluid step
-    /// 5e-6 s, 40 DEM steps per collision, 30 x 90 cells). Costs and effects:
-    /// docs/performance.md. The printed scene is complete; a file holding only
-    /// `preset = "NAME"` and the keys to change is the short form.
+    /// Speed-accuracy preset: fast (fluid step 1e-4 s with the adaptive gas step, k_n
+    /// 1.28e4 N/m, 10 DEM steps per collision), quick (fluid step 2e-5 s with the
+    /// adaptive gas step, 10 DEM steps per collision, Euler), seed (the seed's
+    /// settings), fine (fluid step 5e-6 s, 40 DEM steps per collision, 30 x 90 cells).
+    /// Costs and effects: docs/performance.md. The printed scene is complete; a file
+    /// holding only `preset = "NAME"` and the keys to change is the short form.
     #[arg(long, default_value = "seed")]
     preset: String,
 }

@@ -8,12 +8,18 @@
 use crate::scene::{Scene, SceneError};
 
 /// Names of the speed–accuracy presets of [`Scene::preset`].
-pub const PRESETS: [&str; 3] = ["quick", "seed", "fine"];
+pub const PRESETS: [&str; 4] = ["fast", "quick", "seed", "fine"];
 
 /// The keys a preset sets, as dotted scene keys with their values.
 fn preset_keys(name: &str) -> Result<&'static [(&'static str, &'static str)], SceneError> {
     Ok(match name {
         "seed" => &[],
+        "fast" => &[
+            ("time.fluid_dt", "1e-4"),
+            ("time.adaptive_gas_dt", "true"),
+            ("contact.k_n", "1.28e4"),
+            ("dem.steps_per_collision", "10"),
+        ],
         "quick" => &[
             ("time.fluid_dt", "2e-5"),
             ("time.adaptive_gas_dt", "true"),
@@ -40,6 +46,8 @@ impl Scene {
     /// The seed's bed with one of the speed–accuracy presets (docs/performance.md has
     /// their measured cost and effect):
     /// - `seed`: the seed's settings ([`Scene::default`]);
+    /// - `fast`: fluid step 1e-4 s with the adaptive gas step, soft springs (k_n 1.28e4
+    ///   N/m, a tenth of the seed's), 10 DEM steps per collision time;
     /// - `quick`: fluid step 2e-5 s with the adaptive gas step, 10 DEM steps per collision
     ///   time, first-order Euler (the seed's integrator);
     /// - `fine`: fluid step 5e-6 s, 40 DEM steps per collision time, a 30 × 90 grid
