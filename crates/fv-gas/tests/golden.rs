@@ -10,24 +10,36 @@
 
 use fv_gas::{
     Boundaries, Convection, DensityModel, Exchange, GasSettings, GasSolver, Grid, Inlet,
-    PressureForm, Top,
+    PressureForm, StepReport, Top,
 };
+
+const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+const PRIME: u64 = 0x0000_0100_0000_01b3;
+
+/// FNV-1a 64 step over the 8 bytes of `bits`.
+fn fnv(mut h: u64, bits: u64) -> u64 {
+    for byte in bits.to_le_bytes() {
+        h ^= u64::from(byte);
+        h = h.wrapping_mul(PRIME);
+    }
+    h
+}
 
 /// FNV-1a 64 of every face velocity (components in order) and then every cell pressure.
 fn fingerprint(gas: &GasSolver) -> u64 {
-    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-    const PRIME: u64 = 0x0000_0100_0000_01b3;
-    let mut h = OFFSET;
     let values = (0..3)
         .flat_map(|d| gas.velocity(d).iter())
         .chain(gas.pressure());
-    for v in values {
-        for byte in v.to_bits().to_le_bytes() {
-            h ^= u64::from(byte);
-            h = h.wrapping_mul(PRIME);
-        }
-    }
-    h
+    values.fold(OFFSET, |h, v| fnv(h, v.to_bits()))
+}
+
+/// `h` carried on over one step's report: its mass residual, Courant number and
+/// boundary outflow bits, its predictor sweeps and sub-steps.
+fn report_hash(h: u64, r: &StepReport) -> u64 {
+    let h = [r.mass_residual, r.courant, r.boundary_outflow]
+        .iter()
+        .fold(h, |h, v| fnv(h, v.to_bits()));
+    fnv(fnv(h, r.predictor_sweeps as u64), r.substeps as u64)
 }
 
 /// A porosity wave between 0.4 and 0.95 travelling up at 0.5 m/s.
@@ -55,8 +67,9 @@ fn ergun_exchange(gas: &GasSolver, eps: &[f64], ex: &mut Exchange) {
 }
 
 /// The seed's grid with the 48 m/s jet, a travelling porosity wave and Ergun-like
-/// exchange: 300 steps of 1e-5 s.
-fn seed_jet(convection: Convection, pressure_form: PressureForm) -> u64 {
+/// exchange: 300 steps of 1e-5 s. The fingerprint of the end state and the hash of
+/// every step's report.
+fn seed_jet(convection: Convection, pressure_form: PressureForm) -> (u64, u64) {
     let grid = Grid::planar(15, 45, 0.15, 0.9, 0.004).unwrap();
     let bc = Boundaries {
         inlets: vec![Inlet::new(0.07, 0.08, 48.0)],
@@ -70,30 +83,35 @@ fn seed_jet(convection: Convection, pressure_form: PressureForm) -> u64 {
     let mut gas = GasSolver::try_new(grid, settings, bc).unwrap();
     gas.set_porosity(&wave(&grid, 0.0)).unwrap();
     let mut ex = Exchange::none(grid.cells());
+    let mut reports = OFFSET;
     for step in 1..=300 {
         let eps = wave(&grid, step as f64 * 1e-5);
         ergun_exchange(&gas, &eps, &mut ex);
-        gas.step(1e-5, &eps, &ex).unwrap();
+        reports = report_hash(reports, &gas.step(1e-5, &eps, &ex).unwrap());
     }
-    fingerprint(&gas)
+    (fingerprint(&gas), reports)
 }
 
 // Golden values: re-mint only when the physics is meant to change (see the file doc).
 const SEED_JET_VAN_LEER_GRADIENT: u64 = 0x2e24_53e7_d909_2bb7;
 const SEED_JET_UPWIND_POROSITY_WEIGHTED: u64 = 0x554c_e4ee_65b7_1a11;
+/// Every step's report (mass residual, Courant number, outflow, sweeps, sub-steps) of
+/// the van Leer, gradient-form seed jet.
+const SEED_JET_REPORTS: u64 = 0x4743_e797_6366_13d2;
 const CAVITY_32: u64 = 0xa2ce_9a6a_445e_537e;
 const SPATIAL_6X12X4: u64 = 0x150e_ebce_26b9_ed83;
 const ADAPTIVE_OVER_LIMIT: u64 = 0xd3aa_0bf8_45c0_6cea;
 
 #[test]
 fn seed_jet_van_leer_gradient() {
-    let h = seed_jet(Convection::VanLeer, PressureForm::Gradient);
+    let (h, reports) = seed_jet(Convection::VanLeer, PressureForm::Gradient);
     assert_eq!(h, SEED_JET_VAN_LEER_GRADIENT, "{h:#018x}");
+    assert_eq!(reports, SEED_JET_REPORTS, "{reports:#018x}");
 }
 
 #[test]
 fn seed_jet_upwind_porosity_weighted() {
-    let h = seed_jet(Convection::Upwind, PressureForm::PorosityWeighted);
+    let (h, _) = seed_jet(Convection::Upwind, PressureForm::PorosityWeighted);
     assert_eq!(h, SEED_JET_UPWIND_POROSITY_WEIGHTED, "{h:#018x}");
 }
 
