@@ -10,7 +10,12 @@ fn a_preset_sets_its_keys_over_the_scene_and_a_bad_one_is_refused() {
     std::fs::write(&scene, tiny_scene()).unwrap();
     let out = dir.join("quick");
     let beds = dir.join("beds");
-    let o = run_file(&scene, &out, &beds, &["--preset", "quick", "--t-end", "0.02"]);
+    let o = run_file(
+        &scene,
+        &out,
+        &beds,
+        &["--preset", "quick", "--t-end", "0.02"],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let ran = bed_sim::Scene::from_toml(&std::fs::read_to_string(out.join("scene.toml")).unwrap())
         .unwrap();
@@ -24,7 +29,10 @@ fn a_preset_sets_its_keys_over_the_scene_and_a_bad_one_is_refused() {
     let o = run_file(&scene, &dir.join("bad"), &beds, &["--preset", "fastest"]);
     assert!(!o.status.success());
     let e = stderr(&o);
-    assert!(e.contains("--preset") && e.contains("fastest") && e.contains("quick"), "{e}");
+    assert!(
+        e.contains("--preset") && e.contains("fastest") && e.contains("quick"),
+        "{e}"
+    );
     assert!(!e.contains("panicked"), "{e}");
     let o = fluidbed(&["scene", "--preset", "fine"]);
     assert!(o.status.success(), "{}", stderr(&o));
