@@ -4,39 +4,26 @@
 //! settings' [`DragModel`] at the particle's porosity, slip, diameter and cell gas
 //! density, on a planar and a 3D grid, with both interpolations.
 
+mod support;
+
 use coupling::{
     Coupler, CouplingSettings, DragModel, Formulation, Interpolation, ParticleFluid,
     PolydisperseDrag,
 };
 use dem_contact::Particles;
 use drag_correlations::{DragCorrelation, DragState};
-use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, Inlet, Top};
+use fv_gas::{GasSolver, Grid};
 
 /// The gas after a few steps from a jet inlet, so that the face velocities differ.
 fn developed_gas(grid: Grid) -> GasSolver {
-    let (x0, x1) = (0.3 * grid.size()[0], 0.6 * grid.size()[0]);
-    let bc = Boundaries {
-        inlets: vec![Inlet::new(x0, x1, 20.0)],
-        top: Top::Outlet { pressure: 0.0 },
-    };
-    let mut gas = GasSolver::try_new(grid, GasSettings::air(), bc).unwrap();
-    let n = grid.cells();
-    for _ in 0..5 {
-        gas.step(1e-5, &vec![1.0; n], &Exchange::none(n)).unwrap();
-    }
-    gas
+    let size = grid.size();
+    support::developed_gas(grid, (0.3 * size[0], 0.6 * size[0]), 5)
 }
 
 /// Particles over the grid, dense at the bottom and dilute above (both branches of
 /// the switching models).
 fn scattered(grid: Grid, n: usize) -> Particles {
-    let mut s = 3u64;
-    let mut next = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = support::uniform(3u64);
     let size = grid.size();
     let mut p = Particles::default();
     for k in 0..n {

@@ -4,11 +4,13 @@
 //! and formulation, through the plain calls and through the `*_with` calls sharing one
 //! set of stencils. A refactor of the coupling must leave every hash unchanged.
 
+mod support;
+
 use coupling::{
     Coupler, CouplingSettings, Formulation, Interpolation, ParticleFluid, PorosityScheme, Stencils,
 };
 use dem_contact::Particles;
-use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, Inlet, Top};
+use fv_gas::{Exchange, GasSolver, Grid};
 
 /// FNV-1a 64 over the bits of a sequence of values.
 struct Fnv(u64);
@@ -37,28 +39,13 @@ impl Fnv {
 /// The seed's grid with 30 gas steps from a jet inlet: a non-uniform velocity and
 /// pressure field.
 fn developed_gas(grid: Grid) -> GasSolver {
-    let bc = Boundaries {
-        inlets: vec![Inlet::new(0.05, 0.10, 20.0)],
-        top: Top::Outlet { pressure: 0.0 },
-    };
-    let mut gas = GasSolver::try_new(grid, GasSettings::air(), bc).unwrap();
-    let n = grid.cells();
-    for _ in 0..30 {
-        gas.step(1e-5, &vec![1.0; n], &Exchange::none(n)).unwrap();
-    }
-    gas
+    support::developed_gas(grid, (0.05, 0.10), 30)
 }
 
 /// 600 particles scattered over (and a little beyond) the grid, radii 1–2 mm, random
 /// velocities.
 fn scattered(n: usize, seed: u64) -> Particles {
-    let mut s = seed;
-    let mut next = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = support::uniform(seed);
     let mut p = Particles::default();
     for _ in 0..n {
         let x = -0.004 + 0.158 * next();

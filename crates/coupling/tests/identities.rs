@@ -1,6 +1,8 @@
 //! The coupling identities: Newton's third law through eq. 7, the porosity of a known
 //! packing (eq. 6), and exact interpolation of a linear gas field.
 
+mod support;
+
 use coupling::{
     Coupler, CouplingSettings, Interpolation, ParticleFluid, PorosityScheme, total_exchange,
 };
@@ -16,13 +18,7 @@ fn gas(grid: Grid) -> GasSolver {
 }
 
 fn scattered(n: usize, seed: u64) -> Particles {
-    let mut s = seed;
-    let mut next = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = support::uniform(seed);
     let mut p = Particles::default();
     for _ in 0..n {
         p.push(

@@ -1,36 +1,23 @@
 //! The coupling's per-particle loops under a 2-thread rayon pool give the same bits as
 //! on the calling thread ([`Par::Seq`]), for every scheme and formulation.
 
+mod support;
+
 use coupling::{
     Coupler, CouplingSettings, Formulation, Interpolation, Par, ParticleFluid, PorosityScheme,
     Stencils,
 };
 use dem_contact::Particles;
-use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, Inlet, Top};
+use fv_gas::{Exchange, GasSolver, Grid};
 
 /// The seed's grid with 20 gas steps from a jet inlet.
 fn developed_gas(grid: Grid) -> GasSolver {
-    let bc = Boundaries {
-        inlets: vec![Inlet::new(0.05, 0.10, 20.0)],
-        top: Top::Outlet { pressure: 0.0 },
-    };
-    let mut gas = GasSolver::try_new(grid, GasSettings::air(), bc).unwrap();
-    let n = grid.cells();
-    for _ in 0..20 {
-        gas.step(1e-5, &vec![1.0; n], &Exchange::none(n)).unwrap();
-    }
-    gas
+    support::developed_gas(grid, (0.05, 0.10), 20)
 }
 
 /// `n` particles over (and a little beyond) the grid, more than one rayon chunk.
 fn scattered(n: usize) -> Particles {
-    let mut s = 5u64;
-    let mut next = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = support::uniform(5u64);
     let mut p = Particles::default();
     for _ in 0..n {
         let x = -0.004 + 0.158 * next();

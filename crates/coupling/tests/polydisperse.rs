@@ -4,6 +4,8 @@
 //! Beetstra et al. 2007); and a monodisperse bed, or a model that keeps the particle's
 //! own diameter, giving the bits of [`PolydisperseDrag::OwnDiameter`].
 
+mod support;
+
 use approx::assert_relative_eq;
 use coupling::{
     Coupler, CouplingSettings, DragModel, Formulation, Interpolation, ParticleFluid,
@@ -183,13 +185,7 @@ fn a_bidisperse_cell_carries_the_drag_of_its_sauter_mean() {
 
 /// Particles scattered over the grid, radius `r(k)` for the `k`-th.
 fn scattered(n: usize, radius: impl Fn(usize) -> f64) -> Particles {
-    let mut s = 11u64;
-    let mut next = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = support::uniform(11u64);
     let mut p = Particles::default();
     for k in 0..n {
         let pos = [16.0 * H * next(), 32.0 * H * next(), 0.002];
