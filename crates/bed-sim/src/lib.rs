@@ -92,7 +92,7 @@ pub use overrides::Overrides;
 pub use preset::PRESETS;
 pub use run::{PackedBed, bed_from_file, prepared_bed, resume_run, run_scene};
 pub use scene::{
-    BedSpec, DEFAULT_GRAVITY, DemSpec, GasDensityModel, GasSpec, GridSpec, OutputSpec,
+    BedSpec, DEFAULT_GRAVITY, DemSpec, DragUpdate, GasDensityModel, GasSpec, GridSpec, OutputSpec,
     ParticleSpec, PreparationSpec, Probe, SCENE_FORMAT, Scene, SceneError, TimeSpec,
 };
 pub use sim::{Diagnostics, PhaseSeconds, PreparedBed, SimState, Simulation, in_id_order, prepare};

@@ -362,6 +362,37 @@ pub struct TimeSpec {
     /// when needed.
     #[serde(default)]
     pub adaptive_gas_dt: bool,
+    /// Which gas field the particles' drag over a fluid step's DEM sub-steps comes from
+    /// (`time.drag_update`): the seed's order, the gas after its step, held over the
+    /// sub-steps (default); that, updated every sub-step; or the gas at the start of the
+    /// step, which lets the gas step and the DEM sub-steps run side by side on two
+    /// threads.
+    #[serde(default)]
+    pub drag_update: DragUpdate,
+}
+
+/// The order of a fluid step's parts (`time.drag_update`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DragUpdate {
+    /// The seed's §2.4: porosity and exchange from the particles, the gas step, then the
+    /// drag from the new gas field held over the DEM sub-steps. Every part waits for the
+    /// one before it.
+    #[default]
+    AfterGas,
+    /// Porosity, exchange and the drag all from the gas and the particles at the start
+    /// of the step (the drag one fluid step older than `after-gas`'s, as in
+    /// CFDEMcoupling's explicit coupling), then the gas step and the DEM sub-steps, which
+    /// no longer depend on each other: with two or more threads they run side by side,
+    /// with the same bits as on one. The particles' drag and the gas's exchange then
+    /// come from one evaluation of the drag coefficients (one pass over the particles
+    /// fewer than `after-gas`).
+    BeforeGas,
+    /// `after-gas`, with the drag evaluated again before every DEM sub-step after the
+    /// first, from the new gas field and the particles' current positions and
+    /// velocities (the porosity of the cells held), instead of held over the fluid
+    /// step: one evaluation of the particles' fluid state and forces per sub-step.
+    EverySubstep,
 }
 
 /// Bed preparation: fall with no gas until the translational kinetic energy is below
@@ -455,6 +486,7 @@ impl Default for Scene {
                 t_end: 3.0,
                 t_startup: 0.4,
                 adaptive_gas_dt: false,
+                drag_update: DragUpdate::AfterGas,
             },
             preparation: PreparationSpec {
                 ke_threshold: 1e-7,

@@ -1,7 +1,7 @@
 //! The coupled time loop (seed §2.4) and bed preparation (§3.1).
 
 use crate::bed::{measure, settle};
-use crate::{Scene, SimError};
+use crate::{DragUpdate, Scene, SimError};
 use coupling::{Coupler, Formulation, ParticleFluid, Stencils};
 use dem_contact::{Par, Particles, Wall, World, WorldSettings};
 use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, PressureForm, Top};
@@ -347,17 +347,24 @@ impl Simulation {
     }
 
     /// One fluid step: porosity and exchange from the particles, one gas step, the drag
-    /// from the new gas field, then the DEM sub-steps with it held (seed §2.4). Without
-    /// gas, the DEM sub-steps alone.
+    /// from the new gas field, then the DEM sub-steps with it held (seed §2.4); with
+    /// `time.drag_update = "before-gas"` the drag from the gas at the start of the step
+    /// and the gas step beside the DEM sub-steps. Without gas, the DEM sub-steps alone.
     pub fn step(&mut self) -> Result<Diagnostics, SimError> {
         let dt = self.scene.time.fluid_dt;
-        let gas = self.gas_phase(dt)?;
-        let dem_started = Instant::now();
-        self.world
-            .advance(self.substeps as u64, self.par)
-            .map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
-        self.check_inside()?;
-        self.clock.dem += dem_started.elapsed();
+        let gas = match (&self.fluid, self.scene.time.drag_update) {
+            (Some(_), DragUpdate::BeforeGas) => Some(self.gas_beside_dem(dt)?),
+            (Some(_), DragUpdate::EverySubstep) => {
+                let gas = self.gas_phase(dt)?;
+                self.dem_phase_updating_drag()?;
+                gas
+            }
+            _ => {
+                let gas = self.gas_phase(dt)?;
+                self.dem_phase()?;
+                gas
+            }
+        };
         self.steps += 1;
         // From the step count, not summed, so that a time is the same however reached.
         self.t = self.steps as f64 * dt;
@@ -380,17 +387,52 @@ impl Simulation {
         })
     }
 
-    /// The gas half of a fluid step of `dt`: the inlets at the step's end, porosity
-    /// and exchange from the particles, one gas step, and the drag from the new gas
-    /// field, each checked for finite values. `None` without gas.
-    fn gas_phase(&mut self, dt: f64) -> Result<Option<GasPhase>, SimError> {
+    /// The DEM sub-steps of a fluid step with the drag held, and the check that every
+    /// particle stayed in the bed.
+    fn dem_phase(&mut self) -> Result<(), SimError> {
+        let dem_started = Instant::now();
+        self.world
+            .advance(self.substeps as u64, self.par)
+            .map_err(|e| SimError::at(self.steps, self.t, e.into()))?;
+        self.check_inside()?;
+        self.clock.dem += dem_started.elapsed();
+        Ok(())
+    }
+
+    /// The DEM sub-steps of a fluid step one at a time, the drag from the gas evaluated
+    /// again before each after the first (`time.drag_update = "every-substep"`).
+    fn dem_phase_updating_drag(&mut self) -> Result<(), SimError> {
+        let (steps, t) = (self.steps, self.t);
+        for k in 0..self.substeps {
+            if k > 0 {
+                // A particle the last sub-step took out of the bed is named as such, not
+                // as the drag it would see there.
+                self.check_inside()?;
+                let started = Instant::now();
+                self.update_drag().map_err(|e| SimError::at(steps, t, e))?;
+                self.check_drag()?;
+                self.clock.coupling += started.elapsed();
+            }
+            let dem_started = Instant::now();
+            self.world
+                .advance(1, self.par)
+                .map_err(|e| SimError::at(steps, t, e.into()))?;
+            self.clock.dem += dem_started.elapsed();
+        }
+        let dem_started = Instant::now();
+        self.check_inside()?;
+        self.clock.dem += dem_started.elapsed();
+        Ok(())
+    }
+
+    /// The inlets at the step's end, then porosity, the particles' fluid state and the
+    /// exchange from the particles, the exchange checked for finite values; returns the
+    /// particles outside the gas grid. Only with gas.
+    fn couple_checked(&mut self, dt: f64) -> Result<usize, SimError> {
         let (steps, t, par) = (self.steps, self.t, self.par);
-        let Some(f) = self.fluid.as_mut() else {
-            return Ok(None);
-        };
+        let f = self.fluid.as_mut().expect("coupling a scene with gas");
         f.set_inlets(&self.scene, (steps + 1) as f64 * dt)
             .map_err(|e| SimError::at(steps, t, e))?;
-        let started = Instant::now();
         let outside = f
             .couple(self.world.particles(), par)
             .map_err(|e| SimError::at(steps, t, e))?;
@@ -405,6 +447,20 @@ impl Simulation {
                 cause: "particles packed far denser than a bed (overlapping, from a bed file?) or a gas speed out of range: check the bed file, inlets.velocity, coupling.eps_min and time.fluid_dt",
             });
         }
+        Ok(outside)
+    }
+
+    /// The gas half of a fluid step of `dt`: the inlets at the step's end, porosity
+    /// and exchange from the particles, one gas step, and the drag from the new gas
+    /// field, each checked for finite values. `None` without gas.
+    fn gas_phase(&mut self, dt: f64) -> Result<Option<GasPhase>, SimError> {
+        if self.fluid.is_none() {
+            return Ok(None);
+        }
+        let (steps, t) = (self.steps, self.t);
+        let started = Instant::now();
+        let outside = self.couple_checked(dt)?;
+        let f = self.fluid.as_mut().expect("a scene with gas");
         let gas_started = Instant::now();
         let report = if self.scene.time.adaptive_gas_dt {
             f.gas.step_adaptive(dt, &f.eps, &f.ex)
@@ -418,6 +474,52 @@ impl Simulation {
         self.clock.coupling += (gas_started - started) + gas_done.elapsed();
         self.clock.gas += gas_done - gas_started;
         Ok(Some(GasPhase { report, outside }))
+    }
+
+    /// A fluid step of `dt` with `time.drag_update = "before-gas"` (only with gas):
+    /// porosity, exchange and the drag from the particles and the gas at the start of
+    /// the step, then the gas step and the DEM sub-steps. Those two touch disjoint data
+    /// (the gas its fields, the DEM the particles), so they run side by side when the
+    /// run has threads (`Par::Rayon`) and one after the other otherwise, with the same
+    /// bits; the DEM's own loops then stay on its thread.
+    fn gas_beside_dem(&mut self, dt: f64) -> Result<GasPhase, SimError> {
+        let (steps, t, par) = (self.steps, self.t, self.par);
+        let started = Instant::now();
+        let outside = self.couple_checked(dt)?;
+        let f = self.fluid.as_mut().expect("a scene with gas");
+        f.forces(self.world.particles(), &mut self.forces, par)
+            .map_err(|e| SimError::at(steps, t, e))?;
+        self.world
+            .external_forces_mut()
+            .copy_from_slice(&self.forces);
+        self.check_drag()?;
+        self.clock.coupling += started.elapsed();
+        let (adaptive, substeps) = (self.scene.time.adaptive_gas_dt, self.substeps as u64);
+        let f = self.fluid.as_mut().expect("a scene with gas");
+        let world = &mut self.world;
+        let mut gas_part = || {
+            let started = Instant::now();
+            let report = if adaptive {
+                f.gas.step_adaptive(dt, &f.eps, &f.ex)
+            } else {
+                f.gas.step(dt, &f.eps, &f.ex)
+            };
+            (report, started.elapsed())
+        };
+        let mut dem_part = || {
+            let started = Instant::now();
+            (world.advance(substeps, Par::Seq), started.elapsed())
+        };
+        let ((report, gas_time), (dem, dem_time)) = match par {
+            Par::Rayon => rayon::join(gas_part, dem_part),
+            Par::Seq => (gas_part(), dem_part()),
+        };
+        self.clock.gas += gas_time;
+        self.clock.dem += dem_time;
+        let report = report.map_err(|e| SimError::at(steps, t, e.into()))?;
+        dem.map_err(|e| SimError::at(steps, t, e.into()))?;
+        self.check_inside()?;
+        Ok(GasPhase { report, outside })
     }
 
     /// Refuses a non-finite drag force, naming the particle and what it saw.
@@ -628,11 +730,22 @@ impl Fluid {
 
     /// The drag on the particles `p` from the current gas into `forces`.
     fn drag(&mut self, p: &Particles, forces: &mut [[f64; 3]], par: Par) -> Result<(), SimError> {
-        let st = &mut self.stencils;
+        self.coupler.particle_fluid_par(
+            &mut self.stencils,
+            &self.gas,
+            &self.eps,
+            p,
+            &mut self.pf,
+            par,
+        )?;
+        self.forces(p, forces, par)
+    }
+
+    /// The drag on the particles `p` into `forces` from their fluid state as the last
+    /// [`Fluid::couple`] or [`Fluid::drag`] left it (the gas unchanged since).
+    fn forces(&mut self, p: &Particles, forces: &mut [[f64; 3]], par: Par) -> Result<(), SimError> {
         self.coupler
-            .particle_fluid_par(st, &self.gas, &self.eps, p, &mut self.pf, par)?;
-        self.coupler
-            .forces_par(st, &self.gas, &self.pf, p, forces, par)?;
+            .forces_par(&mut self.stencils, &self.gas, &self.pf, p, forces, par)?;
         Ok(())
     }
 

@@ -8,7 +8,8 @@ mod support;
 
 use bed_sim::io::Summary;
 use bed_sim::{
-    ContactLaw, Diagnostics, InletSpec, Par, Particles, Scene, SceneError, SimError, Simulation,
+    ContactLaw, Diagnostics, DragUpdate, InletSpec, Par, Particles, Scene, SceneError, SimError,
+    Simulation,
 };
 use dem_contact::LinearSpringDashpot;
 use drag_correlations::{DragCorrelation, DragState};
@@ -95,6 +96,13 @@ fn lattice(scene: &Scene) -> Particles {
 fn ledger(s: &Summary) -> &bed_sim::ledger::Ledger {
     s.ledger.as_ref().expect("a run's summary has its ledger")
 }
+
+/// Every `time.drag_update`.
+const ORDERS: [DragUpdate; 3] = [
+    DragUpdate::AfterGas,
+    DragUpdate::BeforeGas,
+    DragUpdate::EverySubstep,
+];
 
 fn range_key(e: &SceneError) -> &'static str {
     match e {
@@ -349,19 +357,28 @@ fn a_single_particle_in_a_viscous_gas_falls_at_its_terminal_velocity() {
     // phi / (1 − phi) of its speed.
     let (s_lo, s_hi) = (balance_slip(&scene, 1.0 - phi), balance_slip(&scene, 1.0));
     let tau_v = s_hi / 9.81;
-    let mut last = 0.0;
-    run_finite(&scene, p, |_, sim| last = sim.world().particles().vel[0][1]).expect("the fall");
     let transient = (-0.25 / tau_v).exp() * 2.0;
     let (lo, hi) = (
         s_lo / (1.0 + phi / (1.0 - phi)) * (1.0 - transient),
         s_hi * (1.0 + transient),
     );
-    assert!(
-        -last >= lo && -last <= hi,
-        "terminal {} m/s outside [{lo}, {hi}]",
-        -last
-    );
     assert!(hi / lo - 1.0 < 0.05, "the band is narrow: [{lo}, {hi}]");
+    // Every order of the step's parts: the drag from the gas after its step (held or
+    // updated every sub-step) or before it.
+    for order in ORDERS {
+        let mut scene = scene.clone();
+        scene.time.drag_update = order;
+        let mut last = 0.0;
+        run_finite(&scene, p.clone(), |_, sim| {
+            last = sim.world().particles().vel[0][1]
+        })
+        .expect("the fall");
+        assert!(
+            -last >= lo && -last <= hi,
+            "{order:?}: terminal {} m/s outside [{lo}, {hi}]",
+            -last
+        );
+    }
 }
 
 #[test]
@@ -378,24 +395,38 @@ fn a_particle_in_an_upward_stream_at_its_terminal_velocity_hovers() {
     let v_hi = u / (1.0 - phi) - balance_slip(&scene, 1.0 - phi);
     let slack = 1e-6 * u;
     assert!(v_hi > 0.0 && v_hi < 0.05 * u, "{v_hi} against {u}");
-    let mut steps = 0;
-    run_finite(&scene, p, |d, sim| {
-        let q = sim.world().particles();
-        let (v, y) = (q.vel[0][1], q.pos[0][1]);
-        assert!(
-            v >= -slack && v <= v_hi + slack,
-            "t {}: v {v} outside [0, {v_hi}]",
-            d.t
-        );
-        assert!(
-            y >= 0.22 - slack * d.t && y <= 0.22 + (v_hi + slack) * d.t,
-            "t {}: y {y}",
-            d.t
-        );
-        steps += 1;
-    })
-    .expect("the hover");
-    assert_eq!(steps, 20_000);
+    // Every order of the step's parts: the drag from the gas after its step (held or
+    // updated every sub-step) or before it.
+    // Before it, the first step's drag is that of the gas at rest: the particle falls
+    // freely for one fluid step (to −g dt) before the stream holds it, and the drag
+    // then only pulls it back up towards the hover.
+    for order in ORDERS {
+        let mut scene = scene.clone();
+        scene.time.drag_update = order;
+        let lag = match order {
+            DragUpdate::AfterGas | DragUpdate::EverySubstep => 0.0,
+            DragUpdate::BeforeGas => 9.81 * scene.time.fluid_dt,
+        };
+        let mut steps = 0;
+        run_finite(&scene, p.clone(), |d, sim| {
+            let q = sim.world().particles();
+            let (v, y) = (q.vel[0][1], q.pos[0][1]);
+            assert!(
+                v >= -slack - lag && v <= v_hi + slack,
+                "{order:?}, t {}: v {v} outside [{}, {v_hi}]",
+                d.t,
+                -lag
+            );
+            assert!(
+                y >= 0.22 - (slack + lag) * d.t && y <= 0.22 + (v_hi + slack) * d.t,
+                "{order:?}, t {}: y {y}",
+                d.t
+            );
+            steps += 1;
+        })
+        .expect("the hover");
+        assert_eq!(steps, 20_000);
+    }
 }
 
 #[test]
