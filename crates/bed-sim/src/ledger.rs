@@ -213,7 +213,9 @@ pub struct WallLedger {
     pub share_coupling: f64,
     /// `gas_seconds / wall_seconds`.
     pub share_gas: f64,
-    /// The rest: outputs, checkpoints, inlet schedules, this ledger's own observations.
+    /// The rest: outputs, checkpoints, inlet schedules, this ledger's own observations
+    /// (at least 0: with `time.drag_update = "before-gas"` on two threads the gas and
+    /// the DEM overlap, and the three shares may sum past 1).
     pub share_other: f64,
 }
 
@@ -351,7 +353,7 @@ impl Ledger {
                 share_dem: share(ph.dem),
                 share_coupling: share(ph.coupling),
                 share_gas: share(ph.gas),
-                share_other: share(wall - ph.dem - ph.coupling - ph.gas),
+                share_other: share((wall - ph.dem - ph.coupling - ph.gas).max(0.0)),
             },
             particle_steps,
             t_c_s: world.collision_time(),

@@ -32,13 +32,17 @@ pub struct Diagnostics {
 
 /// Wall time spent in the three phases of [`Simulation::step`] since the simulation was
 /// built or restored (s): an observation of where a run's time goes (measured with
-/// `std::time::Instant`, so it varies from run to run), not part of its results.
+/// `std::time::Instant`, so it varies from run to run), not part of its results. With
+/// `time.drag_update = "before-gas"` on two threads the gas and the DEM run at the same
+/// time, each timed on its own thread, so the phases may sum past the wall time.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PhaseSeconds {
     /// The DEM sub-steps, with the check that every particle stayed in the bed (s).
     pub dem: f64,
     /// The coupling: porosity, drag coefficients and exchange before the gas step, and
-    /// the drag from the new gas field after it, with their finiteness checks (s).
+    /// the drag from the new gas field after it (with `time.drag_update =
+    /// "every-substep"` also before each later sub-step; with `"before-gas"` all before
+    /// the gas step), with their finiteness checks (s).
     pub coupling: f64,
     /// The gas step (its sub-steps included) (s).
     pub gas: f64,
