@@ -33,7 +33,9 @@
 //! (`∇·(eps mu (∇u)ᵀ) − 2/3 ∇(eps mu ∇·u)`) explicit. Each
 //! step: a momentum predictor (Gauss–Seidel on the implicit system), then PISO correctors,
 //! each recomputing the explicit neighbour sum `H(u)` and solving the pressure equation
-//! with faer's sparse Cholesky (symbolic factorisation once per grid).
+//! with faer's sparse Cholesky (symbolic factorisation once per grid) or, as
+//! [`GasSettings::pressure_solver`] chooses, faer's preconditioned conjugate gradient
+//! ([`PressureSolver`]).
 //!
 //! # Main types
 //!
@@ -82,9 +84,14 @@
 
 mod grid;
 mod pressure;
+mod pressure_solver;
 mod solver;
 
 pub use grid::Grid;
+pub use pressure_solver::{
+    DEFAULT_CG_MAX_ITERS, DEFAULT_CG_REL_TOL, DEFAULT_REFACTOR_AFTER, MAX_CG_REL_TOL,
+    Preconditioner, PressureCounts, PressureSolver,
+};
 pub use solver::{GasSolver, GasState, MAX_SUBSTEPS, StepReport};
 
 /// Molar mass of dry air (kg/mol).
@@ -209,13 +216,17 @@ pub struct GasSettings {
     /// Largest convective Courant number accepted (explicit convection: ≤ 0.5 for the
     /// TVD scheme's stability in 3D, 1 in 1D).
     pub max_courant: f64,
+    /// The linear solver of the pressure equation (default [`PressureSolver::Direct`],
+    /// faer's sparse Cholesky).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub pressure_solver: PressureSolver,
 }
 
 impl GasSettings {
     /// Air at 293 K and 101325 Pa (the seed's Table 2): a constant density from the
     /// ideal gas law, mu = 1.8e-5 Pa s, gravity 9.81 m/s² along −y, 2 correctors, van
-    /// Leer, Co ≤ 0.5. With `density:` [`DensityModel::ideal_gas_air`], the same air
-    /// compressible.
+    /// Leer, Co ≤ 0.5, the direct pressure solver. With `density:`
+    /// [`DensityModel::ideal_gas_air`], the same air compressible.
     #[must_use]
     pub fn air() -> Self {
         Self {
@@ -228,6 +239,7 @@ impl GasSettings {
             convection: Convection::VanLeer,
             correctors: 2,
             max_courant: 0.5,
+            pressure_solver: PressureSolver::Direct,
         }
     }
 }

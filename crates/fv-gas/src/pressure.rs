@@ -1,12 +1,17 @@
 //! The pressure equation `Σ_f c_f (p_P − p_nb) = r_P` on the cell grid: a symmetric
 //! positive definite sparse matrix (a Dirichlet outlet or a pinned reference cell makes
-//! it definite), factorised by faer's sparse Cholesky. The sparsity pattern is fixed per
-//! grid: the symbolic factorisation (approximate minimum degree ordering, elimination
-//! tree) is computed once, each step only redoes the numeric one, and only when a
-//! coefficient changed. The factor's values and faer's scratch are held here, sized once,
-//! so a refactorisation or a solve allocates nothing.
+//! it definite), solved as [`PressureSolver`] says: factorised by faer's sparse
+//! Cholesky, or by faer's preconditioned conjugate gradient (`cg`). The sparsity
+//! pattern is fixed per grid: the symbolic factorisation (approximate minimum degree
+//! ordering, elimination tree) is computed once, a numeric one only when a coefficient
+//! changed (direct) or when the conjugate gradient asks for it (a lagged
+//! preconditioner, a fallback). The factor's values, the preconditioner and faer's
+//! scratch are held here, sized once, so a refactorisation or a solve allocates
+//! nothing.
 
-use crate::GasError;
+mod cg;
+
+use crate::{GasError, Preconditioner, PressureCounts, PressureSolver};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
@@ -32,11 +37,20 @@ pub(crate) struct PressureSystem {
     l_values: Vec<f64>,
     /// Whether `l_values` holds the factor of the current coefficients.
     factored_ok: bool,
-    /// faer's scratch for a numeric factorisation and for a solve.
+    /// Whether `l_values` holds the factor of some earlier coefficients (the lagged
+    /// preconditioner).
+    has_factor: bool,
+    /// faer's scratch for a numeric factorisation, a solve and a conjugate gradient.
     scratch: Scratch,
-    /// Coefficients of the current numeric factorisation.
-    factored: Vec<f64>,
-    pub refactorizations: u64,
+    /// Coefficients the matrix values were filled from.
+    filled: Vec<f64>,
+    /// Whether the matrix values (and the factor, for the direct solver) are those of
+    /// `filled`.
+    filled_ok: bool,
+    /// `1 / A_PP` per cell: the Jacobi preconditioner.
+    inv_diag: Vec<f64>,
+    method: PressureSolver,
+    pub counts: PressureCounts,
     /// Whether to reuse the symbolic factorisation (the default; off only to measure).
     pub reuse_symbolic: bool,
 }
@@ -59,12 +73,22 @@ fn symbolic_of(a: &SparseColMat<usize, f64>) -> Result<SymbolicCholesky<usize>, 
     .map_err(|e| GasError::Solver(format!("symbolic Cholesky: {e:?}")))
 }
 
-/// Scratch for one numeric factorisation or one solve with `symbolic`, on one thread.
-fn scratch_of(symbolic: &SymbolicCholesky<usize>) -> Scratch {
-    Scratch(MemBuffer::new(StackReq::any_of(&[
+/// Scratch for one numeric factorisation, one solve with `symbolic` or one conjugate
+/// gradient of `method` on `a`, on one thread.
+fn scratch_of(
+    symbolic: &SymbolicCholesky<usize>,
+    a: &SparseColMat<usize, f64>,
+    method: &PressureSolver,
+) -> Scratch {
+    let direct = StackReq::any_of(&[
         symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
         symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
-    ])))
+    ]);
+    let iterative = match method {
+        PressureSolver::Direct => StackReq::EMPTY,
+        PressureSolver::Cg { preconditioner, .. } => cg::scratch(symbolic, a, preconditioner),
+    };
+    Scratch(MemBuffer::new(StackReq::any_of(&[direct, iterative])))
 }
 
 /// faer's work memory, opaque.
@@ -86,17 +110,22 @@ impl Clone for PressureSystem {
             symbolic: Arc::clone(&self.symbolic),
             l_values: self.l_values.clone(),
             factored_ok: self.factored_ok,
-            scratch: scratch_of(&self.symbolic),
-            factored: self.factored.clone(),
-            refactorizations: self.refactorizations,
+            has_factor: self.has_factor,
+            scratch: scratch_of(&self.symbolic, &self.a, &self.method),
+            filled: self.filled.clone(),
+            filled_ok: self.filled_ok,
+            inv_diag: self.inv_diag.clone(),
+            method: self.method,
+            counts: self.counts,
             reuse_symbolic: self.reuse_symbolic,
         }
     }
 }
 
 impl PressureSystem {
-    /// A system over `n` cells coupled by `links` (each `[lo, hi]`, `lo < hi`).
-    pub fn new(n: usize, links: Vec<[usize; 2]>) -> Result<Self, GasError> {
+    /// A system over `n` cells coupled by `links` (each `[lo, hi]`, `lo < hi`), solved
+    /// by `method`.
+    pub fn new(n: usize, links: Vec<[usize; 2]>, method: PressureSolver) -> Result<Self, GasError> {
         let mut t = Vec::with_capacity(n + 2 * links.len());
         for c in 0..n {
             t.push(Triplet::new(c, c, 1.0));
@@ -113,7 +142,7 @@ impl PressureSystem {
             .map(|&[lo, hi]| [position(&a, lo, hi), position(&a, hi, lo)])
             .collect();
         let symbolic = Arc::new(symbolic_of(&a)?);
-        let scratch = scratch_of(&symbolic);
+        let scratch = scratch_of(&symbolic, &a, &method);
         Ok(Self {
             l_values: vec![0.0; symbolic.len_val()],
             a,
@@ -122,30 +151,63 @@ impl PressureSystem {
             links,
             symbolic,
             factored_ok: false,
+            has_factor: false,
             scratch,
-            factored: Vec::new(),
-            refactorizations: 0,
+            filled: Vec::new(),
+            filled_ok: false,
+            inv_diag: vec![0.0; n],
+            method,
+            counts: PressureCounts::default(),
             reuse_symbolic: true,
         })
     }
 
     /// Sets the link coefficients `c_l` and the extra diagonal `d_P` (Dirichlet links to
-    /// boundaries), and refactorises if anything changed.
+    /// boundaries), if anything changed: the direct solver refactorises, the conjugate
+    /// gradient renews its Jacobi preconditioner (or factorises for its lagged one when
+    /// it has none yet).
     pub fn set(&mut self, link_coef: &[f64], diag_extra: &[f64]) -> Result<(), GasError> {
-        let unchanged = self.factored_ok
-            && self.factored.len() == link_coef.len() + diag_extra.len()
-            && self.factored[..link_coef.len()] == *link_coef
-            && self.factored[link_coef.len()..] == *diag_extra;
+        let unchanged = self.filled_ok
+            && self.filled.len() == link_coef.len() + diag_extra.len()
+            && self.filled[..link_coef.len()] == *link_coef
+            && self.filled[link_coef.len()..] == *diag_extra;
         if unchanged {
             return Ok(());
         }
         self.fill_values(link_coef, diag_extra);
+        self.filled_ok = false;
+        self.factored_ok = false;
+        match self.method {
+            PressureSolver::Direct => self.factorize()?,
+            PressureSolver::Cg {
+                preconditioner: Preconditioner::Jacobi,
+                ..
+            } => self.fill_inv_diag(),
+            PressureSolver::Cg {
+                preconditioner: Preconditioner::LaggedCholesky { .. },
+                ..
+            } => {
+                if !self.has_factor {
+                    self.factorize()?;
+                }
+            }
+        }
+        self.filled_ok = true;
+        self.filled.clear();
+        self.filled.extend_from_slice(link_coef);
+        self.filled.extend_from_slice(diag_extra);
+        Ok(())
+    }
+
+    /// The numeric Cholesky factorisation of the current matrix values into `l_values`.
+    fn factorize(&mut self) -> Result<(), GasError> {
         if !self.reuse_symbolic {
             self.symbolic = Arc::new(symbolic_of(&self.a)?);
-            self.scratch = scratch_of(&self.symbolic);
+            self.scratch = scratch_of(&self.symbolic, &self.a, &self.method);
             self.l_values.resize(self.symbolic.len_val(), 0.0);
         }
         self.factored_ok = false;
+        self.has_factor = false;
         self.symbolic
             .factorize_numeric_llt(
                 &mut self.l_values,
@@ -162,10 +224,8 @@ impl PressureSystem {
                 ))
             })?;
         self.factored_ok = true;
-        self.factored.clear();
-        self.factored.extend_from_slice(link_coef);
-        self.factored.extend_from_slice(diag_extra);
-        self.refactorizations += 1;
+        self.has_factor = true;
+        self.counts.refactorizations += 1;
         Ok(())
     }
 
@@ -185,8 +245,52 @@ impl PressureSystem {
         }
     }
 
-    /// Solves in place: `rhs` becomes the pressure.
-    pub fn solve(&mut self, rhs: &mut [f64]) {
+    /// The Jacobi preconditioner of the current matrix values.
+    fn fill_inv_diag(&mut self) {
+        let val = self.a.val();
+        for (inv, &p) in self.inv_diag.iter_mut().zip(&self.diag_pos) {
+            *inv = 1.0 / val[p];
+        }
+    }
+
+    /// Solves `A p = rhs` into `p`, which on entry holds the conjugate gradient's
+    /// starting guess (the last pressure; the direct solver ignores it).
+    pub fn solve(&mut self, rhs: &[f64], p: &mut [f64]) -> Result<(), GasError> {
+        self.counts.solves += 1;
+        let PressureSolver::Cg {
+            rel_tol,
+            max_iters,
+            preconditioner,
+        } = self.method
+        else {
+            p.copy_from_slice(rhs);
+            self.solve_direct(p);
+            return Ok(());
+        };
+        match self.iterate(rhs, p, rel_tol, max_iters, preconditioner) {
+            Ok(iters) => {
+                self.counts.cg_iterations += iters as u64;
+                if let Preconditioner::LaggedCholesky { refactor_after } = preconditioner
+                    && iters > refactor_after
+                {
+                    // The next solve with the factor of this matrix.
+                    self.factorize()?;
+                }
+            }
+            Err(spent) => {
+                self.counts.cg_iterations += spent as u64;
+                self.counts.fallbacks += 1;
+                self.factorize()?;
+                p.copy_from_slice(rhs);
+                self.solve_direct(p);
+            }
+        }
+        Ok(())
+    }
+
+    /// The two triangular solves with the factor of the current matrix, in place:
+    /// `rhs` becomes the pressure.
+    fn solve_direct(&mut self, rhs: &mut [f64]) {
         assert!(self.factored_ok, "set() before solve()");
         let llt = LltRef::new(&self.symbolic, &self.l_values);
         llt.solve_in_place_with_conj(

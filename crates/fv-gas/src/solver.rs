@@ -18,7 +18,7 @@ mod porosity;
 mod stress;
 
 use crate::pressure::PressureSystem;
-use crate::{Boundaries, DensityModel, Exchange, GasError, GasSettings, Grid, Top};
+use crate::{Boundaries, DensityModel, Exchange, GasError, GasSettings, Grid, PressureCounts, Top};
 use boundary::{Boundary, FaceKind};
 use convection::{ConvectionScratch, ConvectionStencils};
 use density::Density;
@@ -47,6 +47,10 @@ pub struct StepReport {
     /// densities of the step. With the change of the gas mass `Σ_cells eps_g rho V`
     /// it closes the step's mass balance.
     pub boundary_outflow: f64,
+    /// Conjugate-gradient iterations of the step's pressure solves, over its correctors
+    /// and sub-steps (0 for [`crate::PressureSolver::Direct`]); a solve that fell back
+    /// to the direct solver counts its `max_iters`.
+    pub pressure_iterations: u64,
 }
 
 /// Everything of a [`GasSolver`] that carries from one step to the next — face
@@ -153,7 +157,7 @@ impl GasSolver {
         let diffusion = DiffusionStencils::new(&grid, &bnd, &por, &unknown);
         let stress = StressStencils::new(&grid, &por, &unknown);
         let n = grid.cells();
-        let pressure = PressureSystem::new(n, links)?;
+        let pressure = PressureSystem::new(n, links, settings.pressure_solver)?;
         let n_links = pressure.links.len();
         let (a_p, b, hs) = (
             per_unknown(&unknown, 0.0),
@@ -374,7 +378,14 @@ impl GasSolver {
     /// coefficients did not change).
     #[must_use]
     pub fn refactorizations(&self) -> u64 {
-        self.pressure.refactorizations
+        self.pressure.counts.refactorizations
+    }
+
+    /// The pressure solver's work so far: factorisations, solves, conjugate-gradient
+    /// iterations and direct fallbacks.
+    #[must_use]
+    pub fn pressure_counts(&self) -> PressureCounts {
+        self.pressure.counts
     }
 
     /// Turns the reuse of the symbolic factorisation off (to measure what it saves).
@@ -404,6 +415,7 @@ impl GasSolver {
             });
         }
         self.impose_fixed_velocities();
+        let cg_iterations = self.pressure.counts.cg_iterations;
         self.por.advance(&self.grid, &self.unknown, eps_new);
         self.density
             .start_step(&self.grid, &self.unknown, &self.fixed, &self.por);
@@ -411,7 +423,7 @@ impl GasSolver {
         let sweeps = self.predictor();
         self.assemble_pressure_matrix(dt)?;
         for _ in 0..self.settings.correctors {
-            self.correct(dt);
+            self.correct(dt)?;
         }
         self.steps += 1;
         self.check_finite()?;
@@ -423,6 +435,7 @@ impl GasSolver {
             courant,
             substeps: 1,
             boundary_outflow: dt * self.boundary_outflow_rate(),
+            pressure_iterations: self.pressure.counts.cg_iterations - cg_iterations,
         })
     }
 
@@ -523,6 +536,7 @@ fn check_density_model(model: &DensityModel) -> Result<(), GasError> {
 /// Refuses settings out of range (non-finite values included), naming the field.
 fn check_settings(settings: &GasSettings) -> Result<(), GasError> {
     check_density_model(&settings.density)?;
+    settings.pressure_solver.validate()?;
     check(settings.mu > 0.0, "mu", settings.mu, "> 0 Pa s")?;
     for g in settings.gravity {
         check(true, "gravity", g, "finite (m/s^2) in every component")?;

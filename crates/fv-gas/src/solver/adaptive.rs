@@ -72,6 +72,7 @@ impl GasSolver {
             courant: 0.0,
             substeps: 0,
             boundary_outflow: 0.0,
+            pressure_iterations: 0,
         };
         while left_pieces > 0 {
             let h = left / left_pieces as f64;
@@ -111,5 +112,6 @@ impl StepReport {
         self.courant = self.courant.max(r.courant);
         self.substeps += 1;
         self.boundary_outflow += r.boundary_outflow;
+        self.pressure_iterations += r.pressure_iterations;
     }
 }

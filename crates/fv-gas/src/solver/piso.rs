@@ -25,9 +25,10 @@ use super::momentum::{grad_p, neighbour_sum};
 use crate::{DensityModel, GasError, PressureForm};
 
 impl GasSolver {
-    /// The pressure matrix of the step, factorised: it depends on `a_P` and the
-    /// porosity and density of the step, not on the velocities, so all correctors share
-    /// it (and it is refactorised only when a coefficient changed).
+    /// The pressure matrix of the step, factorised (or its preconditioner renewed): it
+    /// depends on `a_P` and the porosity and density of the step, not on the
+    /// velocities, so all correctors share it (and it is refactorised only when a
+    /// coefficient changed).
     pub(super) fn assemble_pressure_matrix(&mut self, dt: f64) -> Result<(), GasError> {
         let vol = self.grid.cell_volume();
         if self.density.compressible() {
@@ -74,10 +75,11 @@ impl GasSolver {
         }
     }
 
-    /// One PISO corrector with the factorised pressure matrix of the step:
+    /// One PISO corrector with the pressure matrix of the step:
     /// `H = b + Σ nb u_nb` from the current velocities, the pressure equation's
-    /// right-hand side and its solution, then `u = (H − G ∂p)/a_P`.
-    pub(super) fn correct(&mut self, dt: f64) {
+    /// right-hand side and its solution (an iterative solver starts from the last
+    /// pressure), then `u = (H − G ∂p)/a_P`.
+    pub(super) fn correct(&mut self, dt: f64) -> Result<(), GasError> {
         let g = self.grid;
         for d in 0..g.dims {
             let (hs, b, a_p, nb, u) = (
@@ -98,8 +100,7 @@ impl GasSolver {
             }
         }
         self.assemble_pressure_rhs(dt);
-        self.p.copy_from_slice(&self.rhs);
-        self.pressure.solve(&mut self.p);
+        self.pressure.solve(&self.rhs, &mut self.p)?;
         let form = self.settings.pressure_form;
         for d in 0..g.dims {
             let (u, hs, a_p) = (&mut self.u[d], &self.hs[d], &self.a_p[d]);
@@ -108,6 +109,7 @@ impl GasSolver {
                 u[x.f] = hs - gp / a_p;
             }
         }
+        Ok(())
     }
 
     /// The right-hand side of the pressure equation from continuity with
