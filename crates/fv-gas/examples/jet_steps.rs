@@ -8,13 +8,23 @@
 //! cargo build --release -p fv-gas --example jet_steps
 //! valgrind --tool=callgrind target/release/examples/jet_steps --steps 200
 //! valgrind --tool=callgrind target/release/examples/jet_steps --nx 60 --ny 180 --steps 20
+//! valgrind --tool=callgrind target/release/examples/jet_steps --pressure-solver cg-lagged
 //! ```
 //! prints one JSON line: nx, ny, cells, steps, the FNV-1a 64 hash of the final face
 //! velocities and pressures (so that two builds can be checked to give the same bits),
 //! and the peak resident memory (`VmHWM` of /proc/self/status, KiB; not meaningful
-//! under valgrind).
+//! under valgrind). `--pressure-solver` chooses the pressure solver: `direct` (the
+//! default, faer's sparse Cholesky), `cg-jacobi` or `cg-lagged` (faer's conjugate
+//! gradient with the Jacobi or the lagged Cholesky preconditioner, at the default
+//! tolerance and refactorisation threshold, and at most `--cg-max-iters` iterations,
+//! default 500); with a conjugate gradient the line also has its solver's
+//! name, the mean iterations per pressure solve, the factorisations and the direct
+//! fallbacks.
 
-use fv_gas::{Boundaries, Exchange, GasSettings, GasSolver, Grid, Inlet, Top};
+use fv_gas::{
+    Boundaries, DEFAULT_CG_MAX_ITERS, DEFAULT_CG_REL_TOL, DEFAULT_REFACTOR_AFTER, Exchange,
+    GasSettings, GasSolver, Grid, Inlet, Preconditioner, PressureSolver, Top,
+};
 
 /// Cell width (m), the seed's.
 const CELL_DX: f64 = 0.01;
@@ -42,6 +52,40 @@ fn number(args: &[String], name: &str, default: usize) -> usize {
     }
 }
 
+/// The pressure solver named by `--pressure-solver` (default `direct`), a conjugate
+/// gradient's iteration limit `--cg-max-iters` (default [`DEFAULT_CG_MAX_ITERS`]).
+fn pressure_solver(args: &[String]) -> (&str, PressureSolver) {
+    let max_iters = number(args, "--cg-max-iters", DEFAULT_CG_MAX_ITERS);
+    let name = match args.iter().position(|a| a == "--pressure-solver") {
+        None => "direct",
+        Some(i) => args.get(i + 1).map_or("", String::as_str),
+    };
+    let solver = match name {
+        "direct" => Ok(PressureSolver::Direct),
+        "cg-jacobi" => {
+            PressureSolver::try_cg(DEFAULT_CG_REL_TOL, max_iters, Preconditioner::Jacobi)
+        }
+        "cg-lagged" => PressureSolver::try_cg(
+            DEFAULT_CG_REL_TOL,
+            max_iters,
+            Preconditioner::LaggedCholesky {
+                refactor_after: DEFAULT_REFACTOR_AFTER,
+            },
+        ),
+        other => {
+            eprintln!(
+                "error: --pressure-solver '{other}': expected direct, cg-jacobi or cg-lagged"
+            );
+            std::process::exit(2)
+        }
+    };
+    let solver = solver.unwrap_or_else(|e| {
+        eprintln!("error: {e}");
+        std::process::exit(2)
+    });
+    (name, solver)
+}
+
 /// The peak resident set size (KiB), `VmHWM` of /proc/self/status.
 fn peak_rss_kib() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -54,6 +98,7 @@ fn main() {
     let nx = number(&args, "--nx", 15);
     let ny = number(&args, "--ny", 45);
     let steps = number(&args, "--steps", 200);
+    let (solver_name, pressure_solver) = pressure_solver(&args);
     let width = CELL_DX * nx as f64;
     let height = CELL_DY * ny as f64;
     let grid = Grid::planar(nx, ny, width, height, THICKNESS).unwrap_or_else(|e| {
@@ -72,7 +117,11 @@ fn main() {
         inlets,
         top: Top::Outlet { pressure: 0.0 },
     };
-    let mut gas = GasSolver::try_new(grid, GasSettings::air(), bc).expect("solver");
+    let settings = GasSettings {
+        pressure_solver,
+        ..GasSettings::air()
+    };
+    let mut gas = GasSolver::try_new(grid, settings, bc).expect("solver");
     // The wave is in bed height (m): the same field on the taller beds.
     let mut eps_g = vec![0.0; grid.cells()];
     let wave = |t: f64, eps_g: &mut [f64]| {
@@ -98,8 +147,18 @@ fn main() {
         }
     }
     let rss = peak_rss_kib().map_or("null".to_string(), |k| k.to_string());
+    let counts = gas.pressure_counts();
+    let cg = match pressure_solver {
+        PressureSolver::Direct => String::new(),
+        PressureSolver::Cg { .. } => format!(
+            ", \"pressure_solver\": \"{solver_name}\", \"cg_iterations_per_solve\": {:.2}, \"refactorizations\": {}, \"fallbacks\": {}",
+            counts.cg_iterations as f64 / counts.solves.max(1) as f64,
+            counts.refactorizations,
+            counts.fallbacks
+        ),
+    };
     println!(
-        "{{\"nx\": {nx}, \"ny\": {ny}, \"cells\": {}, \"steps\": {steps}, \"hash\": \"{h:#018x}\", \"vm_hwm_kib\": {rss}}}",
+        "{{\"nx\": {nx}, \"ny\": {ny}, \"cells\": {}, \"steps\": {steps}, \"hash\": \"{h:#018x}\", \"vm_hwm_kib\": {rss}{cg}}}",
         grid.cells()
     );
 }
