@@ -23,10 +23,7 @@ pub const MAX_CG_REL_TOL: f64 = 1e-2;
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
     feature = "serde",
-    serde(
-        try_from = "table::PressureSolverTable",
-        into = "table::PressureSolverTable"
-    )
+    serde(from = "table::SolverTable", into = "table::SolverTable")
 )]
 pub enum PressureSolver {
     /// faer's sparse Cholesky: the numeric factorisation redone whenever a coefficient
@@ -42,17 +39,26 @@ pub enum PressureSolver {
     /// is never returned.
     Cg {
         /// Relative tolerance on the residual, `|b − A p|₂ ≤ rel_tol |b|₂`, in
-        /// `(0, 1e-2]`.
+        /// `(0, 1e-2]` (default [`DEFAULT_CG_REL_TOL`]).
         rel_tol: f64,
-        /// Most iterations of one solve (≥ 1) before the direct fallback.
+        /// Most iterations of one solve (≥ 1) before the direct fallback (default
+        /// [`DEFAULT_CG_MAX_ITERS`]).
         max_iters: usize,
-        /// The preconditioner.
+        /// The preconditioner (default Jacobi).
         preconditioner: Preconditioner,
     },
 }
 
 /// The conjugate gradient's preconditioner.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        from = "table::PreconditionerTable",
+        into = "table::PreconditionerTable"
+    )
+)]
 pub enum Preconditioner {
     /// The inverse of the matrix diagonal, recomputed with every new matrix: cheap to
     /// build and apply, iterations grow with the grid (about as its width).
@@ -65,7 +71,8 @@ pub enum Preconditioner {
     /// restored from a checkpoint starts with a fresh factor, so it continues to within
     /// the tolerance, not bit for bit.
     LaggedCholesky {
-        /// Iterations of a solve (≥ 1) above which the factor is renewed.
+        /// Iterations of a solve (≥ 1) above which the factor is renewed (default
+        /// [`DEFAULT_REFACTOR_AFTER`]).
         refactor_after: usize,
     },
 }
@@ -160,100 +167,113 @@ impl PressureSolver {
 
 #[cfg(feature = "serde")]
 mod table {
-    //! The flat table a scene file writes, `kind = "cg"`, `preconditioner =
-    //! "lagged-cholesky"`, `refactor_after = 10`; every key but `kind` optional.
+    //! The scene-file tables, `kind = "direct"` or `kind = "cg"` with optional
+    //! `rel_tol`, `max_iters` and a `[preconditioner]` table (`kind = "jacobi"` or
+    //! `"lagged-cholesky"` with an optional `refactor_after`): every key but `kind`
+    //! optional, an unknown key refused, and the keys of another kind (left over when
+    //! a scene changes only the `kind`) not applied.
 
     use super::{
         DEFAULT_CG_MAX_ITERS, DEFAULT_CG_REL_TOL, DEFAULT_REFACTOR_AFTER, Preconditioner,
         PressureSolver,
     };
+    use serde::{Deserialize, Serialize};
 
-    #[derive(Clone, serde::Serialize, serde::Deserialize)]
-    #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-    pub(super) enum PressureSolverTable {
+    #[derive(Clone, Copy, Serialize, Deserialize)]
+    #[serde(rename_all = "kebab-case")]
+    pub(super) enum SolverKind {
         Direct,
-        Cg {
-            #[serde(default = "rel_tol")]
-            rel_tol: f64,
-            #[serde(default = "max_iters")]
-            max_iters: usize,
-            #[serde(default)]
-            preconditioner: PreconditionerName,
-            #[serde(default, skip_serializing_if = "Option::is_none")]
-            refactor_after: Option<usize>,
-        },
+        Cg,
     }
 
-    #[derive(Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
+    #[derive(Clone, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub(super) struct SolverTable {
+        kind: SolverKind,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rel_tol: Option<f64>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_iters: Option<usize>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        preconditioner: Option<Preconditioner>,
+    }
+
+    #[derive(Clone, Copy, Serialize, Deserialize)]
     #[serde(rename_all = "kebab-case")]
-    pub(super) enum PreconditionerName {
-        #[default]
+    pub(super) enum PreconditionerKind {
         Jacobi,
         LaggedCholesky,
     }
 
-    fn rel_tol() -> f64 {
-        DEFAULT_CG_REL_TOL
+    #[derive(Clone, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub(super) struct PreconditionerTable {
+        kind: PreconditionerKind,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        refactor_after: Option<usize>,
     }
 
-    fn max_iters() -> usize {
-        DEFAULT_CG_MAX_ITERS
-    }
-
-    impl TryFrom<PressureSolverTable> for PressureSolver {
-        type Error = String;
-
-        fn try_from(t: PressureSolverTable) -> Result<Self, String> {
-            let PressureSolverTable::Cg {
-                rel_tol,
-                max_iters,
-                preconditioner,
-                refactor_after,
-            } = t
-            else {
-                return Ok(Self::Direct);
-            };
-            let preconditioner = match (preconditioner, refactor_after) {
-                (PreconditionerName::Jacobi, None) => Preconditioner::Jacobi,
-                (PreconditionerName::Jacobi, Some(n)) => {
-                    return Err(format!(
-                        "pressure_solver.refactor_after = {n} applies only to preconditioner = \"lagged-cholesky\"; expected no refactor_after with \"jacobi\""
-                    ));
-                }
-                (PreconditionerName::LaggedCholesky, n) => Preconditioner::LaggedCholesky {
-                    refactor_after: n.unwrap_or(DEFAULT_REFACTOR_AFTER),
+    impl From<SolverTable> for PressureSolver {
+        fn from(t: SolverTable) -> Self {
+            match t.kind {
+                SolverKind::Cg => Self::Cg {
+                    rel_tol: t.rel_tol.unwrap_or(DEFAULT_CG_REL_TOL),
+                    max_iters: t.max_iters.unwrap_or(DEFAULT_CG_MAX_ITERS),
+                    preconditioner: t.preconditioner.unwrap_or_default(),
                 },
-            };
-            Ok(Self::Cg {
-                rel_tol,
-                max_iters,
-                preconditioner,
-            })
+                // The conjugate gradient's keys are left over when a scene switches
+                // back by its `kind` alone: they do not apply.
+                SolverKind::Direct => Self::Direct,
+            }
         }
     }
 
-    impl From<PressureSolver> for PressureSolverTable {
+    impl From<PressureSolver> for SolverTable {
         fn from(s: PressureSolver) -> Self {
             match s {
-                PressureSolver::Direct => Self::Direct,
+                PressureSolver::Direct => Self {
+                    kind: SolverKind::Direct,
+                    rel_tol: None,
+                    max_iters: None,
+                    preconditioner: None,
+                },
                 PressureSolver::Cg {
                     rel_tol,
                     max_iters,
                     preconditioner,
-                } => {
-                    let (preconditioner, refactor_after) = match preconditioner {
-                        Preconditioner::Jacobi => (PreconditionerName::Jacobi, None),
-                        Preconditioner::LaggedCholesky { refactor_after } => {
-                            (PreconditionerName::LaggedCholesky, Some(refactor_after))
-                        }
-                    };
-                    Self::Cg {
-                        rel_tol,
-                        max_iters,
-                        preconditioner,
-                        refactor_after,
-                    }
-                }
+                } => Self {
+                    kind: SolverKind::Cg,
+                    rel_tol: Some(rel_tol),
+                    max_iters: Some(max_iters),
+                    preconditioner: Some(preconditioner),
+                },
+            }
+        }
+    }
+
+    impl From<PreconditionerTable> for Preconditioner {
+        fn from(t: PreconditionerTable) -> Self {
+            match t.kind {
+                // As for the solver's kind: a left-over `refactor_after` does not apply.
+                PreconditionerKind::Jacobi => Self::Jacobi,
+                PreconditionerKind::LaggedCholesky => Self::LaggedCholesky {
+                    refactor_after: t.refactor_after.unwrap_or(DEFAULT_REFACTOR_AFTER),
+                },
+            }
+        }
+    }
+
+    impl From<Preconditioner> for PreconditionerTable {
+        fn from(p: Preconditioner) -> Self {
+            match p {
+                Preconditioner::Jacobi => Self {
+                    kind: PreconditionerKind::Jacobi,
+                    refactor_after: None,
+                },
+                Preconditioner::LaggedCholesky { refactor_after } => Self {
+                    kind: PreconditionerKind::LaggedCholesky,
+                    refactor_after: Some(refactor_after),
+                },
             }
         }
     }
