@@ -22,6 +22,13 @@ pub(crate) fn lookup<'a>(doc: &'a mut Value, key: &str) -> Option<&'a mut Value>
 /// the base's variant-only keys would be unknown to the new variant.
 const TAGS: [&str; 4] = ["law", "model", "kind", "distribution"];
 
+/// Whether dotted `key` is the tag of a tagged table (`coupling.drag.model`).
+pub(crate) fn is_tag(key: &str) -> bool {
+    key.rsplit('.')
+        .next()
+        .is_some_and(|last| TAGS.contains(&last))
+}
+
 /// `over` laid over `base`: tables merged key by key (recursively), unless `over` names
 /// another variant of a tagged enum ([`TAGS`]); every other value (numbers, strings,
 /// arrays such as `[[inlets]]`) replaced whole.

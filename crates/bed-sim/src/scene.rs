@@ -226,6 +226,15 @@ pub struct GasSpec {
     /// with `density_model = "ideal-gas"`, whose density follows the pressure.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub density: Option<f64>,
+    /// The linear solver of the gas pressure equation, `[gas.pressure_solver]`:
+    /// `kind = "direct"` (the default: faer's sparse Cholesky, refactorised whenever
+    /// the matrix changes) or `kind = "cg"` (faer's conjugate gradient warm-started from
+    /// the last pressure, with `rel_tol` (default 1e-10), `max_iters` (default 500),
+    /// `preconditioner = "jacobi"` (default) or `"lagged-cholesky"` with
+    /// `refactor_after` (default 10)). See [`fv_gas::PressureSolver`] and
+    /// docs/fv-gas.md.
+    #[serde(default)]
+    pub pressure_solver: fv_gas::PressureSolver,
 }
 
 /// How the scene's gas density follows from its temperature, molar mass and pressure
@@ -431,6 +440,7 @@ impl Default for Scene {
                 pressure_form: None,
                 density_model: GasDensityModel::Constant,
                 density: None,
+                pressure_solver: fv_gas::PressureSolver::Direct,
             },
             inlets: vec![InletSpec::constant(0.07, 0.08, 48.0)],
             particles: ParticleSpec {
@@ -542,7 +552,9 @@ impl Scene {
 
     /// The scene with every `(dotted key, value)` of `keys` set (as [`Scene::set`]),
     /// validated once at the end, so that keys that depend on each other (`t_end` and
-    /// `t_startup`) may change together.
+    /// `t_startup`) may change together. A key naming a variant of a tagged table
+    /// (`gas.pressure_solver.kind = "cg"`) brings that variant's keys with their
+    /// defaults, for the keys after it to set.
     pub fn with_keys(&self, keys: &[(String, String)]) -> Result<Scene, SceneError> {
         let mut doc = toml::Value::try_from(self).expect("a scene serialises");
         for (key, value) in keys {
@@ -558,6 +570,17 @@ impl Scene {
                 value: format!("{key}={value}"),
                 allowed: why,
             })?;
+            if crate::keys::is_tag(key) {
+                let scene: Scene =
+                    doc.clone()
+                        .try_into()
+                        .map_err(|e: toml::de::Error| SceneError::Range {
+                            key: "--set",
+                            value: format!("{key}={value}"),
+                            allowed: clip_lines(&e.to_string()),
+                        })?;
+                doc = toml::Value::try_from(&scene).expect("a scene serialises");
+            }
         }
         let text = toml::to_string(&doc).expect("a TOML table serialises");
         Scene::from_toml(&text)

@@ -571,6 +571,7 @@ impl Fluid {
             pressure_form,
             convection: scene.gas.convection,
             correctors: scene.gas.correctors,
+            pressure_solver: scene.gas.pressure_solver,
             ..GasSettings::air()
         };
         let bc = Boundaries {

@@ -172,6 +172,7 @@ impl Scene {
         )?;
         self.validate_scalars()?;
         self.validate_gas_density()?;
+        self.validate_pressure_solver()?;
         self.validate_counts()?;
         self.validate_particles()?;
         self.validate_inlets()?;
@@ -289,6 +290,28 @@ impl Scene {
             format!("a density of {rho:e} kg/m^3"),
             "a gas density (p M / R T) in [0.001, 1000] kg/m^3",
         )
+    }
+
+    /// `[gas.pressure_solver]`: the solver's own ranges (its only errors), under the
+    /// scene's key.
+    fn validate_pressure_solver(&self) -> Result<(), SceneError> {
+        match self.gas.pressure_solver.validate() {
+            Ok(()) => Ok(()),
+            Err(fv_gas::GasError::Parameter {
+                field,
+                value,
+                allowed,
+            }) => {
+                let key = match field {
+                    "pressure_solver.rel_tol" => "gas.pressure_solver.rel_tol",
+                    "pressure_solver.max_iters" => "gas.pressure_solver.max_iters",
+                    "pressure_solver.refactor_after" => "gas.pressure_solver.refactor_after",
+                    _ => "gas.pressure_solver",
+                };
+                require(false, key, value, allowed)
+            }
+            Err(e) => require(false, "gas.pressure_solver", e, "a valid pressure solver"),
+        }
     }
 
     fn validate_counts(&self) -> Result<(), SceneError> {
