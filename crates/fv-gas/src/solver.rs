@@ -375,7 +375,8 @@ impl GasSolver {
     }
 
     /// Pressure-solver refactorisations so far (a refactorisation is skipped when the
-    /// coefficients did not change).
+    /// coefficients did not change; with a conjugate gradient, the lagged
+    /// preconditioner's and the fallbacks' factorisations).
     #[must_use]
     pub fn refactorizations(&self) -> u64 {
         self.pressure.counts.refactorizations
