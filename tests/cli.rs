@@ -293,7 +293,7 @@ fn run_writes_every_output_and_report_reads_it() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("v1, this build reads fluidbed-checkpoint v7"),
+        err.contains("v1, this build reads fluidbed-checkpoint v8"),
         "{err}"
     );
     std::fs::remove_dir_all(&dir).ok();

@@ -14,8 +14,9 @@ use std::path::Path;
 const MAGIC: &str = "fluidbed-checkpoint";
 /// 6: checksummed payload, the run's bed source, the probes' log length, the
 /// time-averaged fields' sums and the ledger's tally recorded; 7: the gas state
-/// optional (a scene without gas).
-const VERSION: u32 = 7;
+/// optional (a scene without gas); 8: the gas state holds the lagged Cholesky
+/// preconditioner's matrix values (`gas.pressure_solver`).
+const VERSION: u32 = 8;
 
 /// Where a run stands besides the simulation state: what its outputs hold.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -49,6 +49,9 @@ pub(crate) struct PressureSystem {
     filled_ok: bool,
     /// `1 / A_PP` per cell: the Jacobi preconditioner.
     inv_diag: Vec<f64>,
+    /// The matrix values `l_values` was factorised from (the lagged preconditioner only:
+    /// a restored solver refactorises them, so that it continues bit for bit).
+    factor_values: Vec<f64>,
     method: PressureSolver,
     pub counts: PressureCounts,
     /// Whether to reuse the symbolic factorisation (the default; off only to measure).
@@ -115,6 +118,7 @@ impl Clone for PressureSystem {
             filled: self.filled.clone(),
             filled_ok: self.filled_ok,
             inv_diag: self.inv_diag.clone(),
+            factor_values: self.factor_values.clone(),
             method: self.method,
             counts: self.counts,
             reuse_symbolic: self.reuse_symbolic,
@@ -156,6 +160,7 @@ impl PressureSystem {
             filled: Vec::new(),
             filled_ok: false,
             inv_diag: vec![0.0; n],
+            factor_values: Vec::new(),
             method,
             counts: PressureCounts::default(),
             reuse_symbolic: true,
@@ -226,6 +231,57 @@ impl PressureSystem {
         self.factored_ok = true;
         self.has_factor = true;
         self.counts.refactorizations += 1;
+        if self.is_lagged() {
+            self.factor_values.clear();
+            self.factor_values.extend_from_slice(self.a.val());
+        }
+        Ok(())
+    }
+
+    fn is_lagged(&self) -> bool {
+        matches!(
+            self.method,
+            PressureSolver::Cg {
+                preconditioner: Preconditioner::LaggedCholesky { .. },
+                ..
+            }
+        )
+    }
+
+    /// The matrix values of the lagged preconditioner's factor (empty for the other
+    /// solvers, or before the first factorisation), for a checkpoint.
+    pub fn lagged_factor_values(&self) -> &[f64] {
+        if self.is_lagged() && self.has_factor {
+            &self.factor_values
+        } else {
+            &[]
+        }
+    }
+
+    /// Refactorises the lagged preconditioner from `values` (as
+    /// [`PressureSystem::lagged_factor_values`] gave them), which gives the same factor;
+    /// the matrix is refilled by the next [`PressureSystem::set`]. Refuses values of
+    /// another pattern, and any values for a solver without a lagged factor.
+    pub fn restore_lagged_factor(&mut self, values: &[f64]) -> Result<(), GasError> {
+        if !self.is_lagged() {
+            return Err(GasError::Solver(format!(
+                "the state holds a lagged Cholesky factor ({} values) but the pressure solver is {:?}",
+                values.len(),
+                self.method
+            )));
+        }
+        if values.len() != self.a.val().len() {
+            return Err(GasError::Solver(format!(
+                "the state's lagged factor has {} matrix values, the pressure matrix {}",
+                values.len(),
+                self.a.val().len()
+            )));
+        }
+        self.a.val_mut().copy_from_slice(values);
+        self.factorize()?;
+        // The matrix values are the factor's, not those of any coefficients `set` saw.
+        self.filled_ok = false;
+        self.factored_ok = false;
         Ok(())
     }
 

@@ -71,6 +71,10 @@ pub struct GasState {
     /// (empty in a state written before inlets could change: the solver's own kept).
     #[cfg_attr(feature = "serde", serde(default))]
     inlet_velocity: Vec<f64>,
+    /// The matrix values of the lagged Cholesky preconditioner's factor (empty for the
+    /// direct solver and Jacobi): refactorised on restore, the same factor.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pressure_factor: Vec<f64>,
 }
 
 /// Most sub-steps [`GasSolver::step_adaptive`] cuts a step into before giving up.
@@ -220,6 +224,7 @@ impl GasSolver {
             eps: self.por.eps.clone(),
             steps: self.steps,
             inlet_velocity: self.bc.inlets.iter().map(|i| i.velocity).collect(),
+            pressure_factor: self.pressure.lagged_factor_values().to_vec(),
         }
     }
 
@@ -245,6 +250,10 @@ impl GasSolver {
             }
         }
         self.set_porosity(&state.eps)?;
+        if !state.pressure_factor.is_empty() {
+            self.pressure
+                .restore_lagged_factor(&state.pressure_factor)?;
+        }
         self.u = state.u;
         self.p = state.p;
         self.density.update_cells(&self.p);

@@ -246,3 +246,34 @@ fn bad_cg_settings_are_refused_naming_the_field_value_and_range() {
         Err(cg(1e-8, 0, jacobi).validate().unwrap_err())
     );
 }
+
+#[test]
+fn a_restored_solver_continues_bit_for_bit_with_every_pressure_solver() {
+    // With the lagged factor the state carries the factor's matrix values: a solver
+    // refactorising the restored step's matrix instead would precondition differently,
+    // and the conjugate gradient would stop at other bits within its tolerance.
+    let lagged = Preconditioner::LaggedCholesky { refactor_after: 1 };
+    let solvers = [
+        PressureSolver::Direct,
+        PressureSolver::try_cg(1e-8, 500, Preconditioner::Jacobi).unwrap(),
+        PressureSolver::try_cg(1e-8, 500, lagged).unwrap(),
+    ];
+    for solver in solvers {
+        let mut whole = jet(solver);
+        let mut ex = Exchange::none(whole.grid().cells());
+        let half = STEPS / 2;
+        let mut state = None;
+        for step in 1..=STEPS {
+            jet_step(&mut whole, step, &mut ex);
+            if step == half {
+                state = Some(whole.state());
+            }
+        }
+        let mut resumed = jet(solver);
+        resumed.restore(state.expect("taken")).unwrap();
+        for step in half + 1..=STEPS {
+            jet_step(&mut resumed, step, &mut ex);
+        }
+        assert_eq!(fingerprint(&resumed), fingerprint(&whole), "{solver:?}");
+    }
+}
