@@ -466,12 +466,9 @@ impl Simulation {
         let outside = self.couple_checked(dt)?;
         let f = self.fluid.as_mut().expect("a scene with gas");
         let gas_started = Instant::now();
-        let report = if self.scene.time.adaptive_gas_dt {
-            f.gas.step_adaptive(dt, &f.eps, &f.ex)
-        } else {
-            f.gas.step(dt, &f.eps, &f.ex)
-        };
-        let report = report.map_err(|e| SimError::at(steps, t, e.into()))?;
+        let report = f
+            .gas_step(dt, self.scene.time.adaptive_gas_dt)
+            .map_err(|e| SimError::at(steps, t, e.into()))?;
         let gas_done = Instant::now();
         self.update_drag().map_err(|e| SimError::at(steps, t, e))?;
         self.check_drag()?;
@@ -503,12 +500,7 @@ impl Simulation {
         let world = &mut self.world;
         let mut gas_part = || {
             let started = Instant::now();
-            let report = if adaptive {
-                f.gas.step_adaptive(dt, &f.eps, &f.ex)
-            } else {
-                f.gas.step(dt, &f.eps, &f.ex)
-            };
-            (report, started.elapsed())
+            (f.gas_step(dt, adaptive), started.elapsed())
         };
         let mut dem_part = || {
             let started = Instant::now();
@@ -713,6 +705,21 @@ impl Fluid {
             }
         }
         Ok(())
+    }
+
+    /// One gas step of `dt` on the porosity and exchange of the last
+    /// [`Fluid::couple`], cut into sub-steps under the Courant limit when `adaptive`
+    /// (`time.adaptive_gas_dt`).
+    fn gas_step(
+        &mut self,
+        dt: f64,
+        adaptive: bool,
+    ) -> Result<fv_gas::StepReport, fv_gas::GasError> {
+        if adaptive {
+            self.gas.step_adaptive(dt, &self.eps, &self.ex)
+        } else {
+            self.gas.step(dt, &self.eps, &self.ex)
+        }
     }
 
     /// Porosity, the particles' fluid state and the exchange before the gas step;
