@@ -957,6 +957,53 @@ fn a_scheduled_run_stopped_and_resumed_is_the_run_never_stopped() {
     );
 }
 
+/// The seed's study in small (#17): 300 of its beads on a uniform distributor, 11 steps
+/// of 0.6 s from 3.0 down to 0.5 m/s (6.6 s of bed time at the `fast` settings, about
+/// 15 s of wall time): u_mf where Ergun's packed branch meets the plateau lies within
+/// 15 % of Ergun's equation for the prepared bed's porosity. (On 10 x 20 mm cells the
+/// 75 mm bed is under four cells deep and its surface row, half empty, drags less than
+/// the bulk: u_mf then reads 7-15 % higher.)
+#[test]
+fn a_small_bed_defluidizes_near_ergun_s_u_mf() {
+    let dir = temp("defluidize-small");
+    let out = dir.join("out");
+    let beds = dir.join("beds");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/defluid_small.toml");
+    let args = [
+        "defluidize",
+        scene,
+        "--beds",
+        beds.to_str().unwrap(),
+        "--from",
+        "3.0",
+        "--to",
+        "0.5",
+        "--steps",
+        "11",
+        "--hold",
+        "0.6",
+        "--settle",
+        "0.2",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    let o = fluidbed(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).trim()).unwrap();
+    let eps = json["porosity"].as_f64().unwrap();
+    assert!(eps > 0.38 && eps < 0.5, "{json}");
+    let ergun = json["u_mf_ergun_m_s"].as_f64().unwrap();
+    let u_mf = json["u_mf_m_s"].as_f64().unwrap_or(f64::NAN);
+    let std = json["u_mf_std_m_s"].as_f64().unwrap_or(f64::NAN);
+    assert!(
+        (u_mf / ergun - 1.0).abs() < 0.15 && std > 0.0 && std < 0.1 * u_mf,
+        "u_mf {u_mf} +- {std} m/s against Ergun's {ergun} m/s: {json}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn defluidize_writes_one_row_per_step_and_a_plot_and_report_repeats_it() {
     let dir = temp("defluidize");

@@ -4,7 +4,7 @@
 use super::run::SceneArgs;
 use super::{CliError, plot};
 use bed_sim::defluidization::{self, Plan, PlanFile, StepStats};
-use bed_sim::umf::{PackedBedProps, UmfFit, fit_umf, umf_balance};
+use bed_sim::umf::{BranchForm, PackedBedProps, UmfFit, fit_umf, umf_balance};
 use bed_sim::{DragModel, Scene, prepared_bed, run_scene};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -94,12 +94,14 @@ pub fn defluidize(a: DefluidizeArgs) -> Result<(), CliError> {
         defluidization::write_plan(&a.out, &file).map_err(CliError::Sim)?;
         let mut next = 0;
         run_scene(&scene, bed, Some(&a.out), par, |d, _| {
-            if !a.quiet && d.t >= next as f64 * plan.hold - 0.5 * scene.time.fluid_dt {
+            let starts =
+                next < plan.steps && d.t >= next as f64 * plan.hold - 0.5 * scene.time.fluid_dt;
+            if !a.quiet && starts {
                 eprintln!(
                     "step {} of {}: U = {:.4} m/s from t = {} s",
                     next + 1,
                     plan.steps,
-                    plan.velocity(next.min(plan.steps - 1)),
+                    plan.velocity(next),
                     next as f64 * plan.hold
                 );
                 next += 1;
@@ -126,7 +128,8 @@ pub fn analyse(dir: &Path, file: &PlanFile) -> Result<(), CliError> {
     defluidization::write_curve(dir, &curve).map_err(CliError::Sim)?;
     let u: Vec<f64> = curve.iter().map(|s| s.u_superficial).collect();
     let dp: Vec<f64> = curve.iter().map(|s| s.dp_mean).collect();
-    let fit = fit_umf(&u, &dp);
+    let fit = fit_umf(&u, &dp, BranchForm::Ergun);
+    let lines = fit_umf(&u, &dp, BranchForm::Line);
     let png = dir.join(defluidization::CURVE_PNG);
     draw(&png, &curve, fit.as_ref().ok(), file.bed_weight_pa)?;
     let bed = file.porosity.map(|eps_g| PackedBedProps {
@@ -152,7 +155,11 @@ pub fn analyse(dir: &Path, file: &PlanFile) -> Result<(), CliError> {
             "u_mf_m_s": fit.as_ref().ok().map(|f| f.u_mf),
             "u_mf_std_m_s": fit.as_ref().ok().map(|f| f.u_mf_std),
             "u_mf_packed_points": fit.as_ref().ok().map(|f| f.packed_points),
+            "u_mf_break_p": fit.as_ref().ok().map(|f| f.break_p),
             "u_mf_note": fit.as_ref().err().map(ToString::to_string),
+            "u_mf_two_lines_m_s": lines.as_ref().ok().map(|f| f.u_mf),
+            "u_mf_two_lines_std_m_s": lines.as_ref().ok().map(|f| f.u_mf_std),
+            "u_mf_two_lines_note": lines.as_ref().err().map(ToString::to_string),
             "u_mf_seed_table_4_m_s": seed,
             "u_mf_ergun_m_s": law(DragModel::Ergun),
             "u_mf_wen_yu_m_s": law(DragModel::WenYu),
@@ -164,7 +171,8 @@ pub fn analyse(dir: &Path, file: &PlanFile) -> Result<(), CliError> {
 }
 
 /// The seed's Fig. 5: mean Δp against superficial velocity, with each step's standard
-/// deviation, the bed weight per area, and the two fitted lines meeting at u_mf.
+/// deviation, the bed weight per area, and the fitted packed branch (Ergun's form) and
+/// plateau meeting at u_mf.
 fn draw(
     path: &Path,
     curve: &[StepStats],
@@ -227,10 +235,13 @@ fn draw(
         .label(format!("bed weight / area {:.3}", kpa(weight)))
         .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], green.stroke_width(2)));
     if let Some(f) = fit {
-        for (line, a, b) in [(f.packed, 0.0, f.u_mf), (f.fluidized, f.u_mf, x1)] {
-            let ends = [(a, kpa(line.at(a))), (b, kpa(line.at(b)))];
+        for (branch, a, b) in [(f.packed, 0.0, f.u_mf), (f.fluidized, f.u_mf, x1)] {
+            let along = (0..=40).map(|i| {
+                let u = a + (b - a) * f64::from(i) / 40.0;
+                (u, kpa(branch.at(u)))
+            });
             chart
-                .draw_series(LineSeries::new(ends, RED.mix(0.6)))
+                .draw_series(LineSeries::new(along, RED.mix(0.7).stroke_width(2)))
                 .map_err(|e| err(&e))?;
         }
         chart

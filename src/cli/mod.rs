@@ -44,7 +44,8 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Defluidize a scene (the seed's section 3.2, Fig. 5): one run whose superficial
     /// velocity steps down from fluidized to packed, then per step the mean and std of
-    /// dp and the bed height (defluidization.csv, .png) and u_mf from two fitted lines.
+    /// dp and the bed height (defluidization.csv, .png) and u_mf where a fitted packed branch
+    /// (Ergun's form, and two straight lines beside it) meets the plateau.
     Defluidize(defluidize::DefluidizeArgs),
     /// The speed-accuracy trade of sweeps against a reference setting: per setting its
     /// wall time per bed second and each statistic's deviation (Welch's 95 % interval)

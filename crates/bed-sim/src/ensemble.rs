@@ -163,6 +163,23 @@ pub fn student_t_quantile(p: f64, dof: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// `P(F > f)` for Fisher's F with `d1` and `d2` degrees of freedom, `f ≥ 0`:
+/// `I_x(d2/2, d1/2)` with `x = d2 / (d2 + d1 f)` (Abramowitz & Stegun 26.6.2); 1 for
+/// `f ≤ 0`, NaN for a NaN `f`.
+#[must_use]
+pub fn f_upper_tail(f: f64, d1: f64, d2: f64) -> f64 {
+    if f.is_nan() {
+        return f64::NAN;
+    }
+    if f <= 0.0 {
+        return 1.0;
+    }
+    if f.is_infinite() {
+        return 0.0;
+    }
+    regularized_beta(d2 / (d2 + d1 * f), 0.5 * d2, 0.5 * d1)
+}
+
 /// `P(T > t)` for `t ≥ 0`: `I_x(ν/2, 1/2) / 2` with `x = ν / (ν + t²)`.
 fn student_t_upper_tail(t: f64, dof: f64) -> f64 {
     0.5 * regularized_beta(dof / (dof + t * t), 0.5 * dof, 0.5)
@@ -290,6 +307,35 @@ mod tests {
         let mid = student_t_quantile(0.975, 5.5);
         assert!(mid < 2.571 && mid > 2.447, "{mid}");
         assert!(student_t_quantile(1.0, 3.0).is_nan() && student_t_quantile(0.9, 0.0).is_nan());
+    }
+
+    #[test]
+    fn f_tail_matches_the_closed_form_and_the_tables() {
+        // d1 = 2: P(F > f) = (1 + 2 f / d2)^(-d2 / 2).
+        for (f, d2) in [(0.5_f64, 4.0_f64), (3.0, 16.0), (10.0, 7.0), (50.0, 30.0)] {
+            let exact = (1.0 + 2.0 * f / d2).powf(-0.5 * d2);
+            let got = f_upper_tail(f, 2.0, d2);
+            assert!(
+                (got / exact - 1.0).abs() < 1e-9,
+                "F({f}; 2, {d2}): {got} vs {exact}"
+            );
+        }
+        // Table upper 1 % and 0.1 % points (3 significant figures).
+        for (f, d1, d2, p) in [
+            (6.23, 2.0, 16.0, 0.01),
+            (10.97, 2.0, 16.0, 0.001),
+            (3.71, 3.0, 10.0, 0.05),
+            (6.55, 3.0, 10.0, 0.01),
+        ] {
+            let got = f_upper_tail(f, d1, d2);
+            assert!(
+                (got / p - 1.0).abs() < 0.02,
+                "F({f}; {d1}, {d2}) = {got}, table {p}"
+            );
+        }
+        assert_eq!(f_upper_tail(0.0, 2.0, 5.0), 1.0);
+        assert_eq!(f_upper_tail(f64::INFINITY, 2.0, 5.0), 0.0);
+        assert!(f_upper_tail(f64::NAN, 2.0, 5.0).is_nan());
     }
 
     #[test]
