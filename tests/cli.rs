@@ -1001,6 +1001,13 @@ fn a_small_bed_defluidizes_near_ergun_s_u_mf() {
         (u_mf / ergun - 1.0).abs() < 0.15 && std > 0.0 && std < 0.1 * u_mf,
         "u_mf {u_mf} +- {std} m/s against Ergun's {ergun} m/s: {json}"
     );
+    // The seed's Fig. 6: the porosity field of the step nearest u_mf (0.25 m/s apart),
+    // averaged over its gas snapshots after the settling time (every 0.05 s: 8).
+    let step = json["porosity_at_u_mf_step_m_s"].as_f64().unwrap();
+    assert!((step - u_mf).abs() <= 0.125 + 1e-9, "{json}");
+    assert_eq!(json["porosity_at_u_mf_snapshots"], 8, "{json}");
+    let png = json["porosity_at_u_mf_png"].as_str().unwrap();
+    assert!(std::fs::metadata(png).unwrap().len() > 1000, "{png}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

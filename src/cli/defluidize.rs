@@ -132,6 +132,10 @@ pub fn analyse(dir: &Path, file: &PlanFile) -> Result<(), CliError> {
     let lines = fit_umf(&u, &dp, BranchForm::Line);
     let png = dir.join(defluidization::CURVE_PNG);
     draw(&png, &curve, fit.as_ref().ok(), file.bed_weight_pa)?;
+    let field = match &fit {
+        Ok(f) => umf_field(dir, &file.plan, f.u_mf, &scene)?,
+        Err(_) => None,
+    };
     let bed = file.porosity.map(|eps_g| PackedBedProps {
         eps_g,
         d_p: scene.sauter_diameter(),
@@ -160,6 +164,9 @@ pub fn analyse(dir: &Path, file: &PlanFile) -> Result<(), CliError> {
             "u_mf_two_lines_m_s": lines.as_ref().ok().map(|f| f.u_mf),
             "u_mf_two_lines_std_m_s": lines.as_ref().ok().map(|f| f.u_mf_std),
             "u_mf_two_lines_note": lines.as_ref().err().map(ToString::to_string),
+            "porosity_at_u_mf_png": field.as_ref().map(|f| f.png.display().to_string()),
+            "porosity_at_u_mf_step_m_s": field.as_ref().map(|f| f.u_step),
+            "porosity_at_u_mf_snapshots": field.as_ref().map(|f| f.snapshots),
             "u_mf_seed_table_4_m_s": seed,
             "u_mf_ergun_m_s": law(DragModel::Ergun),
             "u_mf_wen_yu_m_s": law(DragModel::WenYu),
@@ -168,6 +175,53 @@ pub fn analyse(dir: &Path, file: &PlanFile) -> Result<(), CliError> {
         })
     );
     Ok(())
+}
+
+/// The porosity field at u_mf drawn by [`umf_field`].
+struct UmfField {
+    /// The picture.
+    png: std::path::PathBuf,
+    /// The superficial velocity of the step it averages (m/s).
+    u_step: f64,
+    /// Gas snapshots averaged.
+    snapshots: usize,
+}
+
+/// The seed's Fig. 6: the porosity field (with the gas velocity) averaged over the gas
+/// snapshots of the step nearest `u_mf`, after its settling time, as
+/// [`defluidization::UMF_FIELD_PNG`]; `None` when the run wrote no gas snapshots then.
+fn umf_field(
+    dir: &Path,
+    plan: &defluidization::Plan,
+    u_mf: f64,
+    scene: &Scene,
+) -> Result<Option<UmfField>, CliError> {
+    let k = defluidization::nearest_step(plan, u_mf);
+    let snaps = defluidization::step_gas_snapshots(dir, plan, k).map_err(CliError::Sim)?;
+    let Some(((t_first, _), (t_last, _))) = snaps.first().zip(snaps.last()) else {
+        return Ok(None);
+    };
+    let (mut eps, mut u) = (Vec::new(), Vec::new());
+    for (_, vti) in &snaps {
+        let (e, v) = super::report::read_gas_fields(vti, scene)?;
+        if eps.is_empty() {
+            (eps, u) = (vec![0.0; e.len()], vec![0.0; v.len()]);
+        }
+        eps.iter_mut().zip(&e).for_each(|(s, x)| *s += x);
+        u.iter_mut().zip(&v).for_each(|(s, x)| *s += x);
+    }
+    let n = snaps.len() as f64;
+    eps.iter_mut().for_each(|s| *s /= n);
+    u.iter_mut().for_each(|s| *s /= n);
+    let u_step = plan.velocity(k);
+    let png = dir.join(defluidization::UMF_FIELD_PNG);
+    let when = format!("U {u_step:.2} m/s, mean t {t_first:.1}-{t_last:.1} s");
+    super::report::gas_fields_picture(&png, &eps, &u, &when, scene)?;
+    Ok(Some(UmfField {
+        png,
+        u_step,
+        snapshots: snaps.len(),
+    }))
 }
 
 /// The seed's Fig. 5: mean Δp against superficial velocity, with each step's standard

@@ -410,10 +410,19 @@ pub(super) fn gas_picture(
     when: &str,
     sc: &bed_sim::Scene,
 ) -> Result<(), CliError> {
+    let (eps, u) = read_gas_fields(vti, sc)?;
+    gas_fields_picture(png, &eps, &u, when, sc)
+}
+
+/// The porosity `eps_g` and gas velocity `u_g` (3 per cell) of a gas snapshot or of the
+/// time-averaged fields `vti` of the run of `sc`, checked against its grid.
+pub(super) fn read_gas_fields(
+    vti: &Path,
+    sc: &bed_sim::Scene,
+) -> Result<(Vec<f64>, Vec<f64>), CliError> {
     let get = |name| bed_sim::vtk::read_array(vti, name).map_err(CliError::Sim);
     let (eps, u) = (get("eps_g")?, get("u_g")?);
-    let (nx, ny, nz) = (sc.grid.nx, sc.grid.ny, sc.grid.nz);
-    let cells = nx * ny * nz;
+    let cells = sc.grid.nx * sc.grid.ny * sc.grid.nz;
     if eps.len() != cells || u.len() != 3 * cells {
         return Err(CliError::BadOption {
             option: "DIR",
@@ -424,6 +433,18 @@ pub(super) fn gas_picture(
             ),
         });
     }
+    Ok((eps, u))
+}
+
+/// [`gas_picture`] of the fields `eps` and `u` (as [`read_gas_fields`] gives them).
+pub(super) fn gas_fields_picture(
+    png: &Path,
+    eps: &[f64],
+    u: &[f64],
+    when: &str,
+    sc: &bed_sim::Scene,
+) -> Result<(), CliError> {
+    let (nx, ny, nz) = (sc.grid.nx, sc.grid.ny, sc.grid.nz);
     // The cells of one layer are contiguous (x fastest, then y, then z).
     let layer = (nz / 2) * nx * ny..(nz / 2 + 1) * nx * ny;
     let eps = &eps[layer.clone()];

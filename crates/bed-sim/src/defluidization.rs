@@ -48,6 +48,9 @@ pub const PLAN_FILE: &str = "defluidize.json";
 pub const CURVE_CSV: &str = "defluidization.csv";
 /// Its plot.
 pub const CURVE_PNG: &str = "defluidization.png";
+/// The porosity field of the step nearest u_mf, averaged over its statistics window
+/// (the seed's Fig. 6).
+pub const UMF_FIELD_PNG: &str = "porosity_at_u_mf.png";
 /// The header of [`CURVE_CSV`].
 pub const CURVE_HEADER: &str = "u_superficial_m_s,dp_mean_pa,dp_std_pa,bed_height_m";
 
@@ -237,6 +240,39 @@ fn accumulate(path: &Path, col: usize, plan: &Plan, acc: &mut [Running]) -> Resu
     Ok(())
 }
 
+/// The step of `plan` whose velocity is nearest `u` (m/s).
+#[must_use]
+pub fn nearest_step(plan: &Plan, u: f64) -> usize {
+    (0..plan.steps)
+        .min_by(|&a, &b| {
+            (plan.velocity(a) - u)
+                .abs()
+                .total_cmp(&(plan.velocity(b) - u).abs())
+        })
+        .unwrap_or(0)
+}
+
+/// The gas snapshots (`gas.pvd`) of step `k` of `plan` after its settling time, as
+/// `(bed time, file)`; none when the run wrote no gas fields then.
+pub fn step_gas_snapshots(
+    dir: &Path,
+    plan: &Plan,
+    k: usize,
+) -> Result<Vec<(f64, std::path::PathBuf)>, SimError> {
+    let pvd = dir.join(crate::layout::GAS_PVD);
+    if !pvd.exists() {
+        return Ok(Vec::new());
+    }
+    let t0 = k as f64 * plan.hold + plan.settle;
+    let t1 = (k + 1) as f64 * plan.hold;
+    let slack = 1e-9 * t1.max(1.0);
+    Ok(crate::vtk::read_pvd(&pvd)?
+        .into_iter()
+        .filter(|(t, _)| *t > t0 + slack && *t <= t1 + slack)
+        .map(|(t, f)| (t, dir.join(f)))
+        .collect())
+}
+
 /// The defluidization curve of the run in `dir`: per step of `plan`, the mean and
 /// standard deviation of Δp (`pressure_drop.csv`, every fluid step) and the mean bed
 /// height (`diagnostics.csv`) after the settling time. Refuses a run that has not
@@ -346,6 +382,28 @@ mod tests {
             let e = bad.validate().unwrap_err().to_string();
             assert!(e.starts_with(key), "{key}: {e}");
         }
+    }
+
+    #[test]
+    fn the_step_nearest_a_velocity_and_its_snapshots() {
+        let p = plan();
+        // 3.2 down to 0.2 m/s in 20 steps: 1.75 lies nearest step 9 (1.7789 m/s).
+        assert_eq!(nearest_step(&p, 1.75), 9);
+        assert_eq!(nearest_step(&p, 9.0), 0);
+        assert_eq!(nearest_step(&p, 0.0), 19);
+        let dir = std::env::temp_dir().join(format!("fb-defl-snaps-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        assert!(step_gas_snapshots(&dir, &p, 9).unwrap().is_empty());
+        // Snapshots every 1 s: step 9 spans 90-100 s, settled after 92 s.
+        let entries: Vec<(f64, String)> = (0..=200)
+            .map(|i| (f64::from(i), format!("vtk/gas_{i}.vti")))
+            .collect();
+        crate::vtk::write_pvd(&dir.join(crate::layout::GAS_PVD), &entries).unwrap();
+        let got = step_gas_snapshots(&dir, &p, 9).unwrap();
+        let times: Vec<f64> = got.iter().map(|(t, _)| *t).collect();
+        assert_eq!(times, (93..=100).map(f64::from).collect::<Vec<_>>());
+        assert_eq!(got[0].1, dir.join("vtk/gas_93.vti"));
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]
