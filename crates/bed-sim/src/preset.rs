@@ -8,7 +8,7 @@
 use crate::scene::{Scene, SceneError};
 
 /// Names of the speed–accuracy presets of [`Scene::preset`].
-pub const PRESETS: [&str; 4] = ["fast", "quick", "seed", "fine"];
+pub const PRESETS: [&str; 5] = ["fast", "quick", "seed", "accurate", "fine"];
 
 /// The keys a preset sets, as dotted scene keys with their values.
 fn preset_keys(name: &str) -> Result<&'static [(&'static str, &'static str)], SceneError> {
@@ -26,6 +26,7 @@ fn preset_keys(name: &str) -> Result<&'static [(&'static str, &'static str)], Sc
             ("dem.steps_per_collision", "10"),
             ("dem.integrator", "euler"),
         ],
+        "accurate" => &[("time.fluid_dt", "5e-6"), ("dem.steps_per_collision", "40")],
         "fine" => &[
             ("time.fluid_dt", "5e-6"),
             ("dem.steps_per_collision", "40"),
@@ -50,6 +51,8 @@ impl Scene {
     ///   N/m, a tenth of the seed's), 10 DEM steps per collision time;
     /// - `quick`: fluid step 2e-5 s with the adaptive gas step, 10 DEM steps per collision
     ///   time, first-order Euler (the seed's integrator);
+    /// - `accurate`: the seed's bed, grid and models with both time steps halved: fluid
+    ///   step 5e-6 s, 40 DEM steps per collision time;
     /// - `fine`: fluid step 5e-6 s, 40 DEM steps per collision time, a 30 × 90 grid
     ///   (5 × 10 mm cells, still wider than a particle).
     ///

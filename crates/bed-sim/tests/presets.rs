@@ -17,6 +17,20 @@ fn every_preset_is_a_valid_scene_and_seed_is_the_default() {
 }
 
 #[test]
+fn accurate_halves_the_seed_s_two_time_steps_and_keeps_the_rest() {
+    let (seed, acc) = (Scene::default(), Scene::preset("accurate").unwrap());
+    assert_eq!(acc.time.fluid_dt, 0.5 * seed.time.fluid_dt);
+    assert_eq!(
+        acc.dem.steps_per_collision,
+        2.0 * seed.dem.steps_per_collision
+    );
+    let mut back = acc.clone();
+    back.time.fluid_dt = seed.time.fluid_dt;
+    back.dem.steps_per_collision = seed.dem.steps_per_collision;
+    assert_eq!(back, seed, "only the two steps change");
+}
+
+#[test]
 fn a_file_with_a_preset_takes_the_keys_it_does_not_give_from_it() {
     let quick = Scene::preset("quick").unwrap();
     let s = Scene::from_toml("preset = \"quick\"\n[contact]\nk_n = 4e4\n").unwrap();
