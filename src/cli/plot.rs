@@ -532,7 +532,12 @@ pub fn scatter(
     points: &[(String, Vec<(f64, f64)>)],
     front: &[(f64, f64)],
 ) -> Result<(), CliError> {
-    let root = xy_canvas(path)?;
+    font();
+    // The chart on the left 900 pixels, the legend beside it: inside the chart it
+    // would hide points wherever they fall.
+    let canvas = BitMapBackend::new(path, (1400, 500)).into_drawing_area();
+    canvas.fill(&WHITE).map_err(|e| err(path, e))?;
+    let (root, side) = canvas.split_horizontally(900);
     let log = |(x, y): (f64, f64)| (x.log10(), y);
     let lx = points
         .iter()
@@ -582,12 +587,12 @@ pub fn scatter(
         let c = Palette99::pick(k).to_rgba();
         chart
             .draw_series(xy.iter().map(|&p| Circle::new(log(p), 6, c.filled())))
-            .map_err(|e| err(path, e))?
-            .label(name.as_str())
-            .legend(move |(x, y)| Circle::new((x + 9, y), 5, c.filled()));
+            .map_err(|e| err(path, e))?;
+        let y = 50 + 22 * k as i32;
+        side.draw(&Circle::new((14, y), 5, c.filled()))
+            .map_err(|e| err(path, e))?;
+        side.draw(&Text::new(name.as_str(), (26, y - 8), ("sans-serif", 14)))
+            .map_err(|e| err(path, e))?;
     }
-    if !points.is_empty() {
-        legend(&mut chart, path)?;
-    }
-    root.present().map_err(|e| err(path, e))
+    canvas.present().map_err(|e| err(path, e))
 }
