@@ -957,41 +957,59 @@ fn a_scheduled_run_stopped_and_resumed_is_the_run_never_stopped() {
     );
 }
 
+/// The arguments of `fluidbed defluidize SCENE` with the plan's five options and
+/// `extra`, beds in `dir/beds`, output in `dir/out`, quiet.
+fn defluidize_args(
+    scene: &str,
+    dir: &std::path::Path,
+    plan: [(&str, &str); 5],
+    extra: &[&str],
+) -> Vec<String> {
+    let (beds, out) = (dir.join("beds"), dir.join("out"));
+    let mut args = vec!["defluidize".to_string(), scene.to_string(), "--beds".into()];
+    args.push(beds.to_str().unwrap().into());
+    for (k, v) in plan {
+        args.extend([k.to_string(), v.to_string()]);
+    }
+    args.extend(extra.iter().map(|a| a.to_string()));
+    args.extend([
+        "--out".into(),
+        out.to_str().unwrap().into(),
+        "--quiet".into(),
+    ]);
+    args
+}
+
+/// Runs `fluidbed` with `args`, which must succeed, and returns its JSON line.
+fn defluidize_json(args: &[String]) -> serde_json::Value {
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = fluidbed(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_str(String::from_utf8_lossy(&o.stdout).trim()).unwrap()
+}
+
 /// The seed's study in small (#17): 300 of its beads on a uniform distributor, 11 steps
 /// of 0.6 s from 3.0 down to 0.5 m/s (6.6 s of bed time at the `fast` settings, about
 /// 15 s of wall time): u_mf where Ergun's packed branch meets the plateau lies within
 /// 15 % of Ergun's equation for the prepared bed's porosity. (On 10 x 20 mm cells the
 /// 75 mm bed is under four cells deep and its surface row, half empty, drags less than
-/// the bulk: u_mf then reads 7-15 % higher.)
+/// the bulk: u_mf then reads 15 % higher.)
 #[test]
 fn a_small_bed_defluidizes_near_ergun_s_u_mf() {
     let dir = temp("defluidize-small");
-    let out = dir.join("out");
-    let beds = dir.join("beds");
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/defluid_small.toml");
-    let args = [
-        "defluidize",
+    let json = defluidize_json(&defluidize_args(
         scene,
-        "--beds",
-        beds.to_str().unwrap(),
-        "--from",
-        "3.0",
-        "--to",
-        "0.5",
-        "--steps",
-        "11",
-        "--hold",
-        "0.6",
-        "--settle",
-        "0.2",
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    let o = fluidbed(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let json: serde_json::Value =
-        serde_json::from_str(String::from_utf8_lossy(&o.stdout).trim()).unwrap();
+        &dir,
+        [
+            ("--from", "3.0"),
+            ("--to", "0.5"),
+            ("--steps", "11"),
+            ("--hold", "0.6"),
+            ("--settle", "0.2"),
+        ],
+        &[],
+    ));
     let eps = json["porosity"].as_f64().unwrap();
     assert!(eps > 0.38 && eps < 0.5, "{json}");
     let ergun = json["u_mf_ergun_m_s"].as_f64().unwrap();
@@ -1017,32 +1035,19 @@ fn defluidize_writes_one_row_per_step_and_a_plot_and_report_repeats_it() {
     let scene = dir.join("tiny.toml");
     std::fs::write(&scene, tiny_scene()).unwrap();
     let out = dir.join("out");
-    let beds = dir.join("beds");
-    let args = [
-        "defluidize",
+    let args = defluidize_args(
         scene.to_str().unwrap(),
-        "--beds",
-        beds.to_str().unwrap(),
-        "--from",
-        "3.2",
-        "--to",
-        "1.2",
-        "--steps",
-        "3",
-        "--hold",
-        "0.004",
-        "--settle",
-        "0.001",
-        "--set",
-        "output.diagnostics_every=10",
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    let o = fluidbed(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let json: serde_json::Value =
-        serde_json::from_str(String::from_utf8_lossy(&o.stdout).trim()).unwrap();
+        &dir,
+        [
+            ("--from", "3.2"),
+            ("--to", "1.2"),
+            ("--steps", "3"),
+            ("--hold", "0.004"),
+            ("--settle", "0.001"),
+        ],
+        &["--set", "output.diagnostics_every=10"],
+    );
+    let json = defluidize_json(&args);
     assert_eq!(json["steps"], 3);
     // Three points are too few for two lines and their uncertainty: no number.
     assert!(json["u_mf_m_s"].is_null());
@@ -1101,7 +1106,7 @@ fn defluidize_writes_one_row_per_step_and_a_plot_and_report_repeats_it() {
         ("--settle", "0.004", "--hold"),
         ("--to", "0", "--to"),
     ] {
-        let mut bad: Vec<&str> = args.to_vec();
+        let mut bad: Vec<&str> = args.iter().map(String::as_str).collect();
         let i = bad.iter().position(|a| *a == opt).unwrap();
         bad[i + 1] = val;
         let o = fluidbed(&bad);

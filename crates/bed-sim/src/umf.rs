@@ -398,7 +398,7 @@ mod tests {
         (u, dp)
     }
 
-    /// Both forms represent a straight packed branch exactly.
+    /// Both forms represent exactly a straight packed branch through the origin.
     const FORMS: [BranchForm; 2] = [BranchForm::Ergun, BranchForm::Line];
 
     #[test]
