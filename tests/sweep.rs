@@ -391,6 +391,67 @@ fn a_killed_sweep_resumes_its_stopped_case_and_equals_its_cases_run_one_by_one()
     );
     let png = std::fs::read(trade.join("trade.png")).unwrap();
     assert!(png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 1000);
+    assert!(
+        trows
+            .iter()
+            .all(|r| r[tc("timed_wall_s_per_bed_s")].is_empty())
+    );
+
+    // Timed again in one sitting: every setting gets a timed wall time, the deviations
+    // stay those of the runs, and the sweeps' folders are not touched.
+    let before = std::fs::read(local.join("000-model=gidaspow-r0/pressure_drop.csv")).unwrap();
+    let timed_dir = dir.join("trade_timed");
+    let o = fluidbed(&[
+        "trade",
+        "--reference",
+        &reference,
+        local.to_str().unwrap(),
+        "--out",
+        timed_dir.to_str().unwrap(),
+        "--time",
+        "0.001",
+        "--time-rounds",
+        "2",
+        "--time-warmup",
+        "0.002",
+        "--beds",
+        beds.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o).matches("timing round").count(),
+        4,
+        "{}",
+        stderr(&o)
+    );
+    let timed = std::fs::read_to_string(timed_dir.join("trade.csv")).unwrap();
+    let mut tl = timed.lines();
+    assert_eq!(tl.next().unwrap().split(',').collect::<Vec<_>>(), th);
+    for (t, r) in tl.zip(&trows) {
+        let t: Vec<&str> = t.split(',').collect();
+        assert!(num(&t, "timed_wall_s_per_bed_s") > 0.0, "{t:?}");
+        assert_eq!(t[tc("dp_mean_delta")], r[tc("dp_mean_delta")]);
+    }
+    let tmd = std::fs::read_to_string(timed_dir.join("trade.md")).unwrap();
+    assert!(tmd.contains("timed wall s per bed s"), "{tmd}");
+    let after = std::fs::read(local.join("000-model=gidaspow-r0/pressure_drop.csv")).unwrap();
+    assert_eq!(before, after);
+    let o = fluidbed(&[
+        "trade",
+        "--reference",
+        &reference,
+        local.to_str().unwrap(),
+        "--out",
+        timed_dir.to_str().unwrap(),
+        "--time",
+        "0",
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("--time") && stderr(&o).contains("more than 0"),
+        "{}",
+        stderr(&o)
+    );
     let o = fluidbed(&[
         "trade",
         "--reference",

@@ -11,6 +11,7 @@ mod snapshots;
 mod sweep;
 mod sweep_report;
 mod trade;
+mod trade_timing;
 
 use clap::{Parser, Subcommand};
 

@@ -24,6 +24,8 @@ pub(super) struct CaseStats {
     pub expansion: Option<f64>,
     /// Wall time per second of bed time of the whole run (s/s).
     pub wall_per_bed_s: f64,
+    /// The case's run folder.
+    pub folder: PathBuf,
 }
 
 /// A setting with its finished replicas.
@@ -65,7 +67,11 @@ impl SweepData {
             }
         }
         let names = bed_sim::sweep::short_names(&index.keys);
-        let labels = settings.iter().map(|s| label(&names, &s.values)).collect();
+        let preset = index.scene.matching_preset();
+        let labels = settings
+            .iter()
+            .map(|s| label(preset, &names, &s.values))
+            .collect();
         Ok(Self {
             index,
             settings,
@@ -182,10 +188,16 @@ pub(super) fn io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
     }
 }
 
-/// `k_n=1.28e5, model=ehkl` (or `the scene` for a sweep of replicas alone).
-fn label(names: &[String], values: &[String]) -> String {
+/// `k_n=1.28e5, model=ehkl`, after the base scene's preset where it is one other than
+/// the seed's (`preset fast, steps_per_collision=6`); for a sweep of replicas alone the
+/// preset (`preset seed`) or `the scene`.
+fn label(preset: Option<&str>, names: &[String], values: &[String]) -> String {
     let pairs: Vec<(String, String)> = names.iter().cloned().zip(values.iter().cloned()).collect();
-    bed_sim::sweep::describe(&pairs)
+    match preset {
+        Some(p) if pairs.is_empty() => format!("preset {p}"),
+        Some(p) if p != "seed" => format!("preset {p}, {}", bed_sim::sweep::describe(&pairs)),
+        _ => bed_sim::sweep::describe(&pairs),
+    }
 }
 
 /// A finished case's statistics, `None` for one not finished (no `summary.json`).
@@ -234,6 +246,7 @@ fn case_stats(
         } else {
             f64::NAN
         },
+        folder: dir.to_path_buf(),
     }))
 }
 
@@ -424,5 +437,24 @@ fn difference_cell(d: &Difference, decimals: usize) -> String {
             format!("{:+.decimals$} (too few replicas for an interval)", d.delta)
         }
         _ => "none (a setting without values)".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::label;
+
+    #[test]
+    fn a_setting_is_labelled_by_its_preset_and_keys() {
+        let (names, values) = (vec!["k_n".to_string()], vec!["1.28e6".to_string()]);
+        assert_eq!(label(None, &[], &[]), "the scene");
+        assert_eq!(label(Some("seed"), &[], &[]), "preset seed");
+        assert_eq!(label(Some("accurate"), &[], &[]), "preset accurate");
+        assert_eq!(label(Some("seed"), &names, &values), "k_n=1.28e6");
+        assert_eq!(label(None, &names, &values), "k_n=1.28e6");
+        assert_eq!(
+            label(Some("fast"), &names, &values),
+            "preset fast, k_n=1.28e6"
+        );
     }
 }

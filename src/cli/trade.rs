@@ -8,6 +8,7 @@
 //! "The speed–accuracy trade").
 
 use super::sweep_report::{CaseStats, Setting, SweepData, exact, io, values};
+use super::trade_timing::{TimingPlan, time_settings};
 use super::{CliError, plot};
 use bed_sim::ensemble::{Difference, interval, welch_difference};
 use clap::Args;
@@ -35,6 +36,23 @@ pub struct TradeArgs {
     /// End of every case's statistics window (default: the run's end).
     #[arg(long)]
     t_end: Option<f64>,
+    /// Time every setting again over this many seconds of bed time (e.g. 0.01): the
+    /// scene of its first finished replica from its prepared bed, after an untimed
+    /// `--time-warmup`, one setting after another on one thread; the settings are then
+    /// ranked by these times instead of their runs' own wall times (which carry
+    /// whatever else the machine ran). Nothing is written to the sweeps' folders. Run it
+    /// with nothing else busy on the machine.
+    #[arg(long, value_name = "BED_S")]
+    time: Option<f64>,
+    /// Rounds of `--time`, each over every setting in turn; the median is kept.
+    #[arg(long, default_value_t = 3)]
+    time_rounds: usize,
+    /// Bed time run untimed before `--time` (s): the jet's start-up left behind.
+    #[arg(long, default_value_t = 0.3)]
+    time_warmup: f64,
+    /// Folder of prepared beds for `--time` (a missing bed is prepared there).
+    #[arg(long, default_value = "runs/beds")]
+    beds: PathBuf,
 }
 
 /// A statistic of the trade, with its tolerance from the seed where it gives one.
@@ -123,6 +141,8 @@ struct Point {
     label: String,
     finished: usize,
     wall: bed_sim::ensemble::Interval,
+    /// The wall time per bed second timed by `--time` (median over the rounds).
+    timed: Option<f64>,
     deviations: Vec<Deviation>,
     /// The largest ratio over the statistics that have one.
     error: Option<f64>,
@@ -138,12 +158,20 @@ fn tolerance(ref_half_width: Option<f64>, seed: Option<f64>) -> Option<f64> {
     }
 }
 
+impl Point {
+    /// The wall time per bed second the trade ranks by: the timed one where there is
+    /// one, else the mean of the runs' own.
+    fn cost(&self) -> f64 {
+        self.timed.unwrap_or(self.wall.mean)
+    }
+}
+
 /// Marks the points on the Pareto front: no other point is both as fast or faster and
 /// as accurate or more, and strictly better in one of the two.
 fn mark_pareto(points: &mut [Point]) {
     let key: Vec<Option<(f64, f64)>> = points
         .iter()
-        .map(|p| p.error.map(|e| (p.wall.mean, e)))
+        .map(|p| p.error.map(|e| (p.cost(), e)))
         .collect();
     for i in 0..points.len() {
         let Some((wi, ei)) = key[i] else { continue };
@@ -196,11 +224,23 @@ pub fn trade(a: TradeArgs) -> Result<(), CliError> {
             ),
         });
     }
+    let plan = a
+        .time
+        .map(|t| TimingPlan::new(t, a.time_rounds, a.time_warmup, a.beds.clone()))
+        .transpose()?;
     let mut points = Vec::new();
+    let mut first_cases = Vec::new();
     for dir in &a.dirs {
         let sweep = SweepData::read(dir, a.t_startup, a.t_end)?;
         for (k, s) in sweep.settings.iter().enumerate() {
             points.push(point(dir, k, &sweep.labels[k], s, base));
+            first_cases.push(s.done.iter().map(|c| c.folder.clone()).collect());
+        }
+    }
+    if let Some(plan) = &plan {
+        let timed = time_settings(&first_cases, plan)?;
+        for (p, t) in points.iter_mut().zip(timed) {
+            p.timed = t;
         }
     }
     mark_pareto(&mut points);
@@ -215,7 +255,7 @@ pub fn trade(a: TradeArgs) -> Result<(), CliError> {
     let png = a.out.join("trade.png");
     pareto_plot(&png, &points)?;
     let md = a.out.join("trade.md");
-    std::fs::write(&md, trade_md(&ref_label, base, &points)).map_err(io(&md))?;
+    std::fs::write(&md, trade_md(&ref_label, base, &points, plan.as_ref())).map_err(io(&md))?;
     println!(
         "{}",
         serde_json::json!({
@@ -263,6 +303,7 @@ fn point(dir: &Path, setting: usize, label: &str, s: &Setting, base: &Setting) -
         label: label.to_string(),
         finished: s.done.len(),
         wall: interval(&wall),
+        timed: None,
         deviations,
         error,
         pareto: false,
@@ -275,7 +316,9 @@ fn opt(x: Option<f64>) -> String {
 
 /// `trade.csv`: one row per setting.
 fn trade_csv(points: &[Point]) -> String {
-    let mut s = String::from("sweep,setting,label,finished,wall_s_per_bed_s,wall_hw95_s_per_bed_s");
+    let mut s = String::from(
+        "sweep,setting,label,finished,wall_s_per_bed_s,wall_hw95_s_per_bed_s,timed_wall_s_per_bed_s",
+    );
     for st in &STATS {
         let f = st.file;
         let _ = write!(
@@ -287,14 +330,15 @@ fn trade_csv(points: &[Point]) -> String {
     for p in points {
         let _ = write!(
             s,
-            "{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{}",
             p.sweep,
             p.setting,
             // One key per `;` (a label's own commas would split the column).
             p.label.replace(',', ";"),
             p.finished,
             exact(p.wall.mean),
-            opt(p.wall.half_width)
+            opt(p.wall.half_width),
+            opt(p.timed)
         );
         for d in &p.deviations {
             let differs = d.diff.differs.map_or(String::new(), |b| b.to_string());
@@ -313,7 +357,12 @@ fn trade_csv(points: &[Point]) -> String {
     s
 }
 
-fn trade_md(ref_label: &str, base: &Setting, points: &[Point]) -> String {
+fn trade_md(
+    ref_label: &str,
+    base: &Setting,
+    points: &[Point],
+    plan: Option<&TimingPlan>,
+) -> String {
     let mut s = String::from("# Speed–accuracy trade\n\n");
     let _ = writeln!(
         s,
@@ -324,16 +373,36 @@ fn trade_md(ref_label: &str, base: &Setting, points: &[Point]) -> String {
          over the statistic's tolerance in brackets (the larger of the reference's \
          half-width and the seed's model-to-model scatter: mean dp ±1.5 %, frequency \
          and cycle frequency ±0.45 Hz, expansion ±0.15). The error is the largest bracket; 1 is at the \
-         tolerance. Pareto: no other setting is both faster and closer. Wall times are \
-         as measured, on whatever else the machine ran.\n",
+         tolerance. Pareto: no other setting is both faster and closer.",
         base.done.len()
     );
+    match plan {
+        Some(p) => {
+            let _ = writeln!(
+                s,
+                "The runs' own wall times are as measured, on whatever else the machine ran; \
+                 the settings are ranked by the timed column: the scene of each setting's \
+                 first finished replica from its prepared bed, {} s of bed time untimed, \
+                 then {} s timed on one thread, the settings one after another, {} rounds, \
+                 the median kept.\n",
+                p.warm_up, p.bed_seconds, p.rounds
+            );
+        }
+        None => s.push_str(
+            "Wall times are as measured, on whatever else the machine ran (`--time` times \
+             every setting again in one sitting).\n\n",
+        ),
+    }
     s.push_str("| sweep | setting | n | wall s per bed s |");
+    if plan.is_some() {
+        s.push_str(" timed wall s per bed s |");
+    }
     for st in &STATS {
         let _ = write!(s, " Δ {} ({}) |", st.title, st.unit);
     }
     s.push_str(" error | Pareto |\n|---|---|---|---|");
-    s.push_str(&"---|".repeat(STATS.len() + 2));
+    let timed_columns = usize::from(plan.is_some());
+    s.push_str(&"---|".repeat(STATS.len() + 2 + timed_columns));
     s.push('\n');
     for p in points {
         let wall = match p.wall.half_width {
@@ -342,6 +411,10 @@ fn trade_md(ref_label: &str, base: &Setting, points: &[Point]) -> String {
             None => format!("{:.1}", p.wall.mean),
         };
         let _ = write!(s, "| {} | {} | {} | {wall} |", p.sweep, p.label, p.finished);
+        if plan.is_some() {
+            let t = p.timed.map_or("none".into(), |t| format!("{t:.1}"));
+            let _ = write!(s, " {t} |");
+        }
         for (d, st) in p.deviations.iter().zip(&STATS) {
             let _ = write!(s, " {} |", deviation_cell(d, st.decimals));
         }
@@ -376,8 +449,8 @@ fn pareto_plot(path: &Path, points: &[Point]) -> Result<(), CliError> {
         .iter()
         .filter_map(|p| {
             let e = p.error?;
-            (p.wall.mean.is_finite() && p.wall.mean > 0.0).then_some((
-                p.wall.mean,
+            (p.cost().is_finite() && p.cost() > 0.0).then_some((
+                p.cost(),
                 e,
                 p.label.as_str(),
                 p.pareto,
@@ -390,10 +463,15 @@ fn pareto_plot(path: &Path, points: &[Point]) -> Result<(), CliError> {
         .iter()
         .map(|&(w, e, l, _)| (l.to_string(), vec![(w, e)]))
         .collect();
+    let timed = points.iter().any(|p| p.timed.is_some());
     plot::scatter(
         path,
         "Speed-accuracy trade: wall time against the error",
-        "wall s per bed s",
+        if timed {
+            "wall s per bed s (timed in one sitting)"
+        } else {
+            "wall s per bed s (as run)"
+        },
         "error / tolerance (largest over the statistics)",
         &labelled,
         &front,
@@ -417,6 +495,7 @@ mod tests {
                 std: None,
                 half_width: None,
             },
+            timed: None,
             deviations: Vec::new(),
             error,
             pareto: false,
@@ -436,6 +515,20 @@ mod tests {
         mark_pareto(&mut pts);
         let front: Vec<bool> = pts.iter().map(|p| p.pareto).collect();
         assert_eq!(front, [true, true, false, true, false, false]);
+    }
+
+    #[test]
+    fn a_timed_wall_time_ranks_before_the_run_s_own() {
+        // As run, the second is slower and less accurate: dominated. Timed in one
+        // sitting it is the faster, so both are on the front.
+        let mut pts = vec![p(100.0, Some(0.5)), p(120.0, Some(1.0))];
+        mark_pareto(&mut pts);
+        assert_eq!([pts[0].pareto, pts[1].pareto], [true, false]);
+        pts[0].timed = Some(90.0);
+        pts[1].timed = Some(60.0);
+        mark_pareto(&mut pts);
+        assert_eq!([pts[0].pareto, pts[1].pareto], [true, true]);
+        assert_eq!(pts[1].cost(), 60.0);
     }
 
     #[test]

@@ -68,6 +68,7 @@ mod species;
 mod species_log;
 mod stability;
 pub mod sweep;
+pub mod timing;
 pub mod umf;
 mod validate;
 pub mod vtk;

@@ -72,6 +72,15 @@ impl Scene {
             .collect();
         self.with_keys(&keys)
     }
+
+    /// The preset this scene is, key for key (`seed` for [`Scene::default`]), if any:
+    /// how a sweep over a preset names its base scene.
+    #[must_use]
+    pub fn matching_preset(&self) -> Option<&'static str> {
+        PRESETS
+            .into_iter()
+            .find(|p| Self::preset(p).is_ok_and(|s| s == *self))
+    }
 }
 
 /// Takes the `preset` key out of a scene file's table `doc` and returns the scene the

@@ -29,6 +29,26 @@ pub struct PackedBed {
     pub contacts: Option<dem_contact::WorldState>,
 }
 
+impl PackedBed {
+    /// The simulation of `scene` starting from this bed (with its contact springs when
+    /// the scene keeps them), and the bed's source as `summary.json` records it.
+    pub fn into_simulation(
+        self,
+        scene: &Scene,
+        par: Par,
+    ) -> Result<(Simulation, String), SimError> {
+        let mut source = self.source;
+        let sim = match self.contacts {
+            Some(state) if scene.preparation.keep_contacts => {
+                source.push_str(", with its contact springs");
+                Simulation::try_new_with_contacts(scene, state, par)?
+            }
+            _ => Simulation::try_new(scene, self.particles, par)?,
+        };
+        Ok((sim, source))
+    }
+}
+
 struct Logs {
     /// `pressure_drop.csv`, when the scene has gas.
     dp: Option<CsvLog>,
@@ -97,20 +117,13 @@ pub fn run_scene(
     par: Par,
     progress: impl FnMut(&Diagnostics, &Simulation),
 ) -> Result<Summary, SimError> {
-    let packed = bed.particles;
+    let packed = &bed.particles;
     let mut initial_height =
         vec![f64::NAN; packed.id.iter().map(|&i| i as usize + 1).max().unwrap_or(0)];
     for (i, &id) in packed.id.iter().enumerate() {
         initial_height[id as usize] = packed.pos[i][1];
     }
-    let mut source = bed.source;
-    let sim = match bed.contacts {
-        Some(state) if scene.preparation.keep_contacts => {
-            source.push_str(", with its contact springs");
-            Simulation::try_new_with_contacts(scene, state, par)?
-        }
-        _ => Simulation::try_new(scene, packed, par)?,
-    };
+    let (sim, source) = bed.into_simulation(scene, par)?;
     let mut prog = Progress {
         h0: sim.bed_height(),
         h_02: None,

@@ -95,3 +95,20 @@ fn a_bad_or_conflicting_preset_is_refused_with_the_key_named() {
         .to_string();
     assert!(e.contains("preset") && e.contains("fastest"), "{e}");
 }
+
+#[test]
+fn a_scene_names_the_preset_it_is_and_no_other() {
+    for p in PRESETS {
+        let s = Scene::preset(p).unwrap();
+        assert_eq!(s.matching_preset(), Some(p), "{p}");
+        // Through a scene file, as a sweep's cases.toml holds it.
+        let back = Scene::from_toml(&s.to_toml()).unwrap();
+        assert_eq!(back.matching_preset(), Some(p), "{p} read back");
+    }
+    let mut s = Scene::preset("fast").unwrap();
+    s.set("dem.steps_per_collision", "6").unwrap();
+    assert_eq!(s.matching_preset(), None);
+    let mut s = Scene::default();
+    s.set("particles.seed", "7").unwrap();
+    assert_eq!(s.matching_preset(), None);
+}
