@@ -524,6 +524,20 @@ pub fn mixing(path: &Path, title: &str, tm: &[(f64, f64)]) -> Result<(), CliErro
 /// Labelled points on a logarithmic x axis (each label one legend entry), the `front`
 /// joined by a line, and a dashed line at y = 1 (the tolerance). The axis is drawn in
 /// log10 of x, labelled in x itself, so that a range inside one decade gets labels.
+/// `x` to three significant figures (a log axis' tick: 15.8, 251, 0.631).
+fn three_figures(x: f64) -> String {
+    let decimals = if x.abs() >= 100.0 {
+        0
+    } else if x.abs() >= 10.0 {
+        1
+    } else if x.abs() >= 1.0 {
+        2
+    } else {
+        3
+    };
+    format!("{x:.decimals$}")
+}
+
 pub fn scatter(
     path: &Path,
     title: &str,
@@ -554,14 +568,7 @@ pub fn scatter(
         .y_label_area_size(75)
         .build_cartesian_2d(x0..x1, 0.0..y1)
         .map_err(|e| err(path, e))?;
-    let in_x = |v: &f64| {
-        let x = 10f64.powf(*v);
-        if x >= 100.0 {
-            format!("{x:.0}")
-        } else {
-            format!("{x:.3}")
-        }
-    };
+    let in_x = |v: &f64| three_figures(10f64.powf(*v));
     chart
         .configure_mesh()
         .x_labels(8)
@@ -595,4 +602,18 @@ pub fn scatter(
             .map_err(|e| err(path, e))?;
     }
     canvas.present().map_err(|e| err(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::three_figures;
+
+    #[test]
+    fn log_ticks_read_to_three_figures() {
+        assert_eq!(three_figures(15.848_93), "15.8");
+        assert_eq!(three_figures(251.188_6), "251");
+        assert_eq!(three_figures(6.309_57), "6.31");
+        assert_eq!(three_figures(0.630_957), "0.631");
+        assert_eq!(three_figures(10.0), "10.0");
+    }
 }
