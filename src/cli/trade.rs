@@ -229,16 +229,17 @@ pub fn trade(a: TradeArgs) -> Result<(), CliError> {
         .map(|t| TimingPlan::new(t, a.time_rounds, a.time_warmup, a.beds.clone()))
         .transpose()?;
     let mut points = Vec::new();
-    let mut first_cases = Vec::new();
+    // Each setting's first finished replica: the scene `--time` times.
+    let mut first_finished = Vec::new();
     for dir in &a.dirs {
         let sweep = SweepData::read(dir, a.t_startup, a.t_end)?;
         for (k, s) in sweep.settings.iter().enumerate() {
             points.push(point(dir, k, &sweep.labels[k], s, base));
-            first_cases.push(s.done.iter().map(|c| c.folder.clone()).collect());
+            first_finished.push(s.done.first().map(|c| c.folder.clone()));
         }
     }
     if let Some(plan) = &plan {
-        let timed = time_settings(&first_cases, plan)?;
+        let timed = time_settings(&first_finished, plan)?;
         for (p, t) in points.iter_mut().zip(timed) {
             p.timed = t;
         }

@@ -64,16 +64,16 @@ impl TimingPlan {
     }
 }
 
-/// The median wall seconds per bed second of each setting, given the folders of its
-/// finished replicas (`None` for a setting without one), on one thread, progress on
+/// The median wall seconds per bed second of each setting, given the folder of its first
+/// finished replica (`None` for a setting without one), on one thread, progress on
 /// stderr.
 pub(super) fn time_settings(
-    folders: &[Vec<PathBuf>],
+    folders: &[Option<PathBuf>],
     plan: &TimingPlan,
 ) -> Result<Vec<Option<f64>>, CliError> {
     let mut timers = Vec::with_capacity(folders.len());
-    for candidates in folders {
-        let Some(dir) = candidates.first() else {
+    for folder in folders {
+        let Some(dir) = folder else {
             timers.push(None);
             continue;
         };
