@@ -352,14 +352,20 @@ fn a_killed_sweep_resumes_its_stopped_case_and_equals_its_cases_run_one_by_one()
     // larger of the reference's half-width and 1.5 % of its mean dp).
     let trade = dir.join("trade");
     let reference = format!("{}:0", local.display());
-    let o = fluidbed(&[
-        "trade",
-        "--reference",
-        &reference,
-        local.to_str().unwrap(),
-        "--out",
-        trade.to_str().unwrap(),
-    ]);
+    // `fluidbed trade --reference R LOCAL --out OUT` and `more` options.
+    let trade_run = |reference: &str, out: &Path, more: &[&str]| {
+        let mut args = vec![
+            "trade",
+            "--reference",
+            reference,
+            local.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(more);
+        fluidbed(&args)
+    };
+    let o = trade_run(&reference, &trade, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(trade.join("trade.csv")).unwrap();
     let mut lines = text.lines();
@@ -401,22 +407,20 @@ fn a_killed_sweep_resumes_its_stopped_case_and_equals_its_cases_run_one_by_one()
     // stay those of the runs, and the sweeps' folders are not touched.
     let before = std::fs::read(local.join("000-model=gidaspow-r0/pressure_drop.csv")).unwrap();
     let timed_dir = dir.join("trade_timed");
-    let o = fluidbed(&[
-        "trade",
-        "--reference",
+    let o = trade_run(
         &reference,
-        local.to_str().unwrap(),
-        "--out",
-        timed_dir.to_str().unwrap(),
-        "--time",
-        "0.001",
-        "--time-rounds",
-        "2",
-        "--time-warmup",
-        "0.002",
-        "--beds",
-        beds.to_str().unwrap(),
-    ]);
+        &timed_dir,
+        &[
+            "--time",
+            "0.001",
+            "--time-rounds",
+            "2",
+            "--time-warmup",
+            "0.002",
+            "--beds",
+            beds.to_str().unwrap(),
+        ],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(
         stderr(&o).matches("timing round").count(),
@@ -436,30 +440,14 @@ fn a_killed_sweep_resumes_its_stopped_case_and_equals_its_cases_run_one_by_one()
     assert!(tmd.contains("timed wall s per bed s"), "{tmd}");
     let after = std::fs::read(local.join("000-model=gidaspow-r0/pressure_drop.csv")).unwrap();
     assert_eq!(before, after);
-    let o = fluidbed(&[
-        "trade",
-        "--reference",
-        &reference,
-        local.to_str().unwrap(),
-        "--out",
-        timed_dir.to_str().unwrap(),
-        "--time",
-        "0",
-    ]);
+    let o = trade_run(&reference, &timed_dir, &["--time", "0"]);
     assert!(!o.status.success());
     assert!(
         stderr(&o).contains("--time") && stderr(&o).contains("more than 0"),
         "{}",
         stderr(&o)
     );
-    let o = fluidbed(&[
-        "trade",
-        "--reference",
-        &format!("{}:7", local.display()),
-        local.to_str().unwrap(),
-        "--out",
-        trade.to_str().unwrap(),
-    ]);
+    let o = trade_run(&format!("{}:7", local.display()), &trade, &[]);
     assert!(!o.status.success());
     assert!(
         stderr(&o).contains("--reference") && stderr(&o).contains("2 settings"),

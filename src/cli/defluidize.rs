@@ -1,7 +1,7 @@
 //! `fluidbed defluidize`: one run stepping the superficial velocity down from fluidized
 //! to packed (the seed's §3.2), then the defluidization curve, its plot and u_mf.
 
-use super::run::SceneArgs;
+use super::run::{SceneArgs, load_scene_file};
 use super::{CliError, plot};
 use bed_sim::defluidization::{self, Plan, PlanFile, StepStats};
 use bed_sim::umf::{BranchForm, PackedBedProps, UmfFit, fit_umf, umf_balance};
@@ -115,15 +115,7 @@ pub fn defluidize(a: DefluidizeArgs) -> Result<(), CliError> {
 /// The defluidization curve of the finished run in `dir` (plan `file`): writes
 /// defluidization.csv and .png, prints u_mf with the seed's and the drag laws' as JSON.
 pub fn analyse(dir: &Path, file: &PlanFile) -> Result<(), CliError> {
-    let scene_path = dir.join(bed_sim::layout::SCENE);
-    let text = std::fs::read_to_string(&scene_path).map_err(|source| CliError::Io {
-        path: scene_path.display().to_string(),
-        source,
-    })?;
-    let scene = Scene::from_toml(&text).map_err(|e| CliError::Scene {
-        path: scene_path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let (scene, _) = load_scene_file(Some(&dir.join(bed_sim::layout::SCENE)))?;
     let curve = defluidization::step_stats(dir, &file.plan).map_err(CliError::Sim)?;
     defluidization::write_curve(dir, &curve).map_err(CliError::Sim)?;
     let u: Vec<f64> = curve.iter().map(|s| s.u_superficial).collect();

@@ -7,8 +7,9 @@
 //! the rounds is kept.
 
 use super::CliError;
+use super::run::load_scene_file;
 use bed_sim::timing::{MAX_TIMED_BED_SECONDS, Timer};
-use bed_sim::{Par, Scene, prepared_bed};
+use bed_sim::{Par, prepared_bed};
 use std::path::{Path, PathBuf};
 
 /// Most rounds of a timing.
@@ -106,15 +107,7 @@ pub(super) fn time_settings(
 
 /// The scene of the run in `dir` from its prepared bed, warmed up.
 fn warmed_up(dir: &Path, plan: &TimingPlan) -> Result<Timer, CliError> {
-    let path = dir.join(bed_sim::layout::SCENE);
-    let text = std::fs::read_to_string(&path).map_err(|source| CliError::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
-    let scene = Scene::from_toml(&text).map_err(|e| CliError::BadOption {
-        option: "DIRS",
-        message: format!("{}: {e}", path.display()),
-    })?;
+    let (scene, _) = load_scene_file(Some(&dir.join(bed_sim::layout::SCENE)))?;
     let (bed, _) = prepared_bed(&scene, &plan.beds, Par::Seq).map_err(CliError::Sim)?;
     Timer::from_prepared_bed(&scene, bed, plan.warm_up, Par::Seq).map_err(CliError::Sim)
 }
