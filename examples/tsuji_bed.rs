@@ -105,12 +105,12 @@ fn print_table(scene: &Scene, mut results: Vec<(DragModel, Outcome)>, out: &Path
         scene.time.t_end, scene.time.t_startup
     );
     println!(
-        "{:<10} {:>10} {:>10} {:>9} {:>10} {:>12} {:>10}",
-        "model", "dp mean", "dp std", "f", "seed dp", "seed f", "wall"
+        "{:<10} {:>10} {:>10} {:>9} {:>9} {:>10} {:>12} {:>10}",
+        "model", "dp mean", "dp std", "f", "f res", "seed dp", "seed f", "wall"
     );
     println!(
-        "{:<10} {:>10} {:>10} {:>9} {:>10} {:>12} {:>10}",
-        "", "(kPa)", "(kPa)", "(Hz)", "(kPa)", "(Hz)", "(s)"
+        "{:<10} {:>10} {:>10} {:>9} {:>9} {:>10} {:>12} {:>10}",
+        "", "(kPa)", "(kPa)", "(Hz)", "(Hz)", "(kPa)", "(Hz)", "(s)"
     );
     results.sort_by_key(|(m, _)| DragModel::SEED.iter().position(|x| x == m));
     let mut failed = false;
@@ -119,11 +119,13 @@ fn print_table(scene: &Scene, mut results: Vec<(DragModel, Outcome)>, out: &Path
             Ok(s) => {
                 let (sdp, sf) = seed(m);
                 println!(
-                    "{:<10} {:>10.3} {:>10.3} {:>9} {:>10.2} {:>12.2} {:>10.0}",
+                    "{:<10} {:>10.3} {:>10.3} {:>9} {:>9} {:>10.2} {:>12.2} {:>10.0}",
                     m.to_string(),
                     s.dp_mean_pa / 1e3,
                     s.dp_std_pa / 1e3,
                     s.frequency_hz.map_or("none".into(), |f| format!("{f:.2}")),
+                    s.frequency_resolution_hz
+                        .map_or("-".into(), |r| format!("{r:.2}")),
                     sdp,
                     sf,
                     s.wall_seconds
@@ -142,6 +144,15 @@ fn print_table(scene: &Scene, mut results: Vec<(DragModel, Outcome)>, out: &Path
         "bed weight over the cross-section: 3.55 kPa; outputs in {}",
         out.display()
     );
+    if scene.time.t_end < 20.0 {
+        // The seed's statistics are over its 20 s, most of them after the start-up,
+        // whose bubbling is slower and whose dp fluctuates more (docs/validation.md,
+        // "The seed's 20 s window, replicated").
+        println!(
+            "the seed's values are over 20 s; the first ~4 s are a start-up that bubbles \
+             slower: `-- --full` runs the seed's 20 s"
+        );
+    }
     failed
 }
 
