@@ -210,6 +210,19 @@ fn run_writes_every_output_and_report_reads_it() {
         "report prints the run's ledger"
     );
     assert_eq!(rep["t_startup"].as_f64(), Some(0.01));
+    // The window's two halves meet in its middle and hold the window's own rows.
+    let halves = rep["window_halves"].as_array().expect("two halves");
+    let at = |h: usize, k: &str| halves[h][k].as_f64().unwrap();
+    assert_eq!(halves.len(), 2);
+    assert_eq!(at(0, "t_from"), 0.01);
+    assert_eq!(at(0, "t_to"), at(1, "t_from"));
+    assert_eq!(at(1, "t_to"), rep["t_end"].as_f64().unwrap());
+    let mean_of_halves = 0.5 * (at(0, "dp_mean_pa") + at(1, "dp_mean_pa"));
+    let mean = rep["dp_mean_pa"].as_f64().unwrap();
+    assert!(
+        (mean_of_halves - mean).abs() < 1e-3 * mean.abs(),
+        "{halves:?}"
+    );
     assert!(rep["frequency_resolution_hz"].as_f64().unwrap() > 40.0);
     assert!(
         rep["frequency_note"].as_str().unwrap().contains("periods")

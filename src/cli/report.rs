@@ -181,6 +181,8 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
         freq_acf: ws.frequency_autocorrelation_hz,
         freq_cycles: ws.frequency_cycles_hz,
         jump: ws.largest_jump,
+        // A window too short to halve has no halves; it is refused nowhere else.
+        halves: bed_sim::analysis::window_halves(&series, t_startup).ok(),
     };
     let bubbles = probe_bubbles(a.dir, t_startup, a.t_end)?;
     if let Some(plan) = bed_sim::defluidization::read_plan(a.dir).map_err(CliError::Sim)? {
@@ -216,6 +218,13 @@ fn report_one(a: &One<'_>) -> Result<RunReport, CliError> {
             "frequency_note": ws.frequency.note,
             "frequency_autocorrelation_hz": ws.frequency_autocorrelation_hz,
             "frequency_cycles_hz": ws.frequency_cycles_hz,
+            "window_halves": stats.halves.map(|h| h.map(|x| serde_json::json!({
+                "t_from": x.t_from,
+                "t_to": x.t_to,
+                "dp_mean_pa": x.mean,
+                "dp_std_pa": x.std,
+                "frequency_cycles_hz": x.frequency_cycles_hz,
+            }))),
             "bubbles_per_second": bubbles,
             "largest_one_step_jump_pa": ws.largest_jump,
             "mean_one_step_jump_pa": ws.mean_jump,
@@ -370,6 +379,8 @@ struct Stats {
     freq_acf: Option<f64>,
     freq_cycles: Option<f64>,
     jump: f64,
+    /// The window's two halves (a start-up shows as a first half unlike the second).
+    halves: Option<[bed_sim::analysis::HalfStats; 2]>,
 }
 
 fn read_io(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
@@ -632,6 +643,26 @@ fn markdown(
             "| spectral resolution | {r:.3} Hz (Welch segments of {:.2} s in a {:.2} s window) |",
             1.0 / r,
             st.t_end - st.t_startup
+        );
+    }
+    if let Some(h) = st.halves {
+        let cycles = |x: &bed_sim::analysis::HalfStats| {
+            x.frequency_cycles_hz
+                .map_or("no cycles".into(), |f| format!("cycles {f:.2} Hz"))
+        };
+        let _ = writeln!(
+            s,
+            "| the window's halves (a start-up shows as a first half unlike the second; one run, no interval) | {:.2}–{:.2} s: mean {:.1} Pa, std {:.1} Pa, {}; {:.2}–{:.2} s: mean {:.1} Pa, std {:.1} Pa, {} |",
+            h[0].t_from,
+            h[0].t_to,
+            h[0].mean,
+            h[0].std,
+            cycles(&h[0]),
+            h[1].t_from,
+            h[1].t_to,
+            h[1].mean,
+            h[1].std,
+            cycles(&h[1])
         );
     }
     let _ = writeln!(s, "| largest one-step jump | {:.1} Pa |", st.jump);

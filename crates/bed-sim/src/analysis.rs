@@ -348,9 +348,102 @@ pub fn window_stats(series: &crate::io::Series, t_startup: f64) -> Result<Window
     })
 }
 
+/// Mean, standard deviation and average cycle frequency of one half of a statistics
+/// window ([`window_halves`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HalfStats {
+    /// Start of the half (s).
+    pub t_from: f64,
+    /// End of the half (s).
+    pub t_to: f64,
+    /// Mean Δp (Pa).
+    pub mean: f64,
+    /// Standard deviation of Δp (Pa).
+    pub std: f64,
+    /// Average cycle frequency ([`cycle_frequency`]), if the half has cycles.
+    pub frequency_cycles_hz: Option<f64>,
+}
+
+/// The statistics window of `series` from `t_startup` on, cut into two halves of equal
+/// length, each half's mean, standard deviation and cycle frequency. A bed still in
+/// its start-up shows it as a first half that fluctuates more or cycles more slowly
+/// than the second (the seed's bed does for its first 4 s: docs/validation.md, "The
+/// seed's 20 s window, replicated"). One run's halves are two samples of a chaotic
+/// signal, not an interval: they flag a window to look at, they do not decide. Refuses
+/// what [`window_stats`] refuses, and a window of fewer than four rows.
+pub fn window_halves(series: &crate::io::Series, t_startup: f64) -> Result<[HalfStats; 2], String> {
+    let ws = window_stats(series, t_startup)?;
+    let (t, dp) = (&series.t[ws.first_row..], &series.dp[ws.first_row..]);
+    if t.len() < 4 {
+        return Err(format!(
+            "{} rows from {t_startup} s: at least four are needed to halve the window",
+            t.len()
+        ));
+    }
+    let dt = series.t[1] - series.t[0];
+    let t_mid = 0.5 * (t_startup + ws.t_end);
+    let mid = t.partition_point(|&x| x < t_mid);
+    let half = |rows: std::ops::Range<usize>, t_from: f64, t_to: f64| {
+        let (mean, std) = mean_std(&dp[rows.clone()]);
+        HalfStats {
+            t_from,
+            t_to,
+            mean,
+            std,
+            frequency_cycles_hz: cycle_frequency(&dp[rows], dt),
+        }
+    };
+    Ok([
+        half(0..mid, t_startup, t_mid),
+        half(mid..t.len(), t_mid, ws.t_end),
+    ])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A signal that fluctuates twice as strongly, at half the frequency, in the first
+    /// half of its window: the halves say so, and each half's mean is its own.
+    #[test]
+    fn the_halves_of_a_window_show_a_start_up() {
+        let dt = 1e-3;
+        let n = 8000;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();
+        let dp: Vec<f64> = t
+            .iter()
+            .map(|&t| {
+                if t < 4.0 {
+                    2600.0 + 400.0 * (2.0 * std::f64::consts::PI * 1.5 * t).sin()
+                } else {
+                    2500.0 + 200.0 * (2.0 * std::f64::consts::PI * 3.0 * t).sin()
+                }
+            })
+            .collect();
+        let series = crate::io::Series { t, dp };
+        let [first, second] = window_halves(&series, 0.0).unwrap();
+        assert!((first.t_to - 3.9995).abs() < 1e-9 && second.t_from == first.t_to);
+        assert!((first.mean - 2600.0).abs() < 5.0 && (second.mean - 2500.0).abs() < 5.0);
+        assert!(
+            (first.std / second.std - 2.0).abs() < 0.05,
+            "{first:?} {second:?}"
+        );
+        let (f1, f2) = (
+            first.frequency_cycles_hz.unwrap(),
+            second.frequency_cycles_hz.unwrap(),
+        );
+        assert!(
+            (f1 - 1.5).abs() < 0.3 && (f2 - 3.0).abs() < 0.3,
+            "{f1} {f2}"
+        );
+        // Too short to halve, and a start outside the run, are refused.
+        let short = crate::io::Series {
+            t: vec![0.0, 0.1, 0.2],
+            dp: vec![1.0, 2.0, 3.0],
+        };
+        assert!(window_halves(&short, 0.0).unwrap_err().contains("four"));
+        assert!(window_halves(&series, 9.0).is_err());
+    }
 
     #[test]
     fn finds_the_frequency_of_a_noisy_sine() {
