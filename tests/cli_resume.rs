@@ -22,40 +22,48 @@ fn whole_rows(path: &std::path::Path, fields: usize) -> usize {
     rows.len()
 }
 
+/// `fluidbed run SCENE --out OUT --beds BEDS --quiet` with `--set` for each of `sets`,
+/// as owned arguments (for [`kill_after_checkpoints`] as for a whole run).
+fn run_args(
+    scene: &std::path::Path,
+    out: &std::path::Path,
+    beds: &std::path::Path,
+    sets: &[&str],
+) -> Vec<String> {
+    let mut args: Vec<String> = [
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--beds",
+        beds.to_str().unwrap(),
+        "--quiet",
+    ]
+    .map(String::from)
+    .to_vec();
+    for set in sets {
+        args.extend(["--set".to_string(), set.to_string()]);
+    }
+    args
+}
+
 #[test]
 fn a_killed_run_resumes_bit_for_bit() {
-    let dir = std::env::temp_dir().join(format!("fluidbed-cli-kill-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp("kill");
     let scene = dir.join("tiny.toml");
     // With two gas probes, whose log must resume too.
     let probes = "\n[[output.probes]]\nname = \"jet\"\nx = 0.03\ny = 0.05\n\n[[output.probes]]\nname = \"top\"\nx = 0.03\ny = 0.28\n";
     std::fs::write(&scene, tiny_scene() + probes).unwrap();
     let beds = dir.join("beds");
-    let args = |out: &std::path::Path| -> Vec<String> {
-        let (scene, out, beds) = (scene.to_str(), out.to_str(), beds.to_str());
-        [
-            "run",
-            scene.unwrap(),
-            "--out",
-            out.unwrap(),
-            "--beds",
-            beds.unwrap(),
-            "--quiet",
-            "--set",
-            "time.t_end=0.25",
-            "--set",
-            "output.checkpoint_every=0.01",
-            "--set",
-            "output.vtk_every=0.02",
-        ]
-        .map(String::from)
-        .to_vec()
-    };
+    let sets = [
+        "time.t_end=0.25",
+        "output.checkpoint_every=0.01",
+        "output.vtk_every=0.02",
+    ];
+    let args = |out: &std::path::Path| run_args(&scene, out, &beds, &sets);
     let whole = dir.join("whole");
-    let o = Command::new(env!("CARGO_BIN_EXE_fluidbed"))
-        .args(args(&whole))
-        .output()
-        .unwrap();
+    let whole_args = args(&whole);
+    let o = fluidbed(&whole_args.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(
         o.stderr.is_empty(),
@@ -281,28 +289,11 @@ fn a_run_killed_before_its_first_checkpoint_or_during_a_checkpoint_write_resumes
     let scene = dir.join("tiny.toml");
     std::fs::write(&scene, tiny_scene()).unwrap();
     let beds = dir.join("beds");
-    let args = |out: &std::path::Path| -> Vec<String> {
-        [
-            "run",
-            scene.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--beds",
-            beds.to_str().unwrap(),
-            "--quiet",
-            "--set",
-            "time.t_end=0.1",
-            "--set",
-            "output.checkpoint_every=0.02",
-        ]
-        .map(String::from)
-        .to_vec()
-    };
+    let sets = ["time.t_end=0.1", "output.checkpoint_every=0.02"];
+    let args = |out: &std::path::Path| run_args(&scene, out, &beds, &sets);
     let whole = dir.join("whole");
-    let o = Command::new(env!("CARGO_BIN_EXE_fluidbed"))
-        .args(args(&whole))
-        .output()
-        .unwrap();
+    let whole_args = args(&whole);
+    let o = fluidbed(&whole_args.iter().map(String::as_str).collect::<Vec<_>>());
     assert!(o.status.success(), "{}", stderr(&o));
     // Killed right after the t = 0 checkpoint, before any later one.
     let early = dir.join("early");

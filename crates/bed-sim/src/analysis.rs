@@ -314,10 +314,11 @@ pub struct WindowStats {
     pub first_row: usize,
 }
 
-/// The statistics of `series` from `t_startup` on; refuses a series of fewer than two
-/// rows, and a start that is not finite or not within the run (naming both).
-pub fn window_stats(series: &crate::io::Series, t_startup: f64) -> Result<WindowStats, String> {
-    let (t, dp) = (&series.t, &series.dp);
+/// The first row and the end time (s) of the window of `series` from `t_startup` on;
+/// refuses a series of fewer than two rows, and a start that is not finite or not
+/// within the run (naming both).
+fn window_rows(series: &crate::io::Series, t_startup: f64) -> Result<(usize, f64), String> {
+    let t = &series.t;
     if t.len() < 2 {
         return Err(format!("{} rows: at least two are needed", t.len()));
     }
@@ -327,8 +328,15 @@ pub fn window_stats(series: &crate::io::Series, t_startup: f64) -> Result<Window
             "{t_startup} s: the statistics window must start in [0, {t_end}) s, within the run"
         ));
     }
+    Ok((t.partition_point(|&x| x < t_startup), t_end))
+}
+
+/// The statistics of `series` from `t_startup` on; refuses a series of fewer than two
+/// rows, and a start that is not finite or not within the run (naming both).
+pub fn window_stats(series: &crate::io::Series, t_startup: f64) -> Result<WindowStats, String> {
+    let (first_row, t_end) = window_rows(series, t_startup)?;
+    let (t, dp) = (&series.t, &series.dp);
     let dt = t[1] - t[0];
-    let first_row = t.partition_point(|&x| x < t_startup);
     let w = &dp[first_row..];
     let (mean, std) = mean_std(w);
     let jumps: Vec<f64> = w.windows(2).map(|p| (p[1] - p[0]).abs()).collect();
@@ -372,8 +380,9 @@ pub struct HalfStats {
 /// signal, not an interval: they flag a window to look at, they do not decide. Refuses
 /// what [`window_stats`] refuses, and a window of fewer than four rows.
 pub fn window_halves(series: &crate::io::Series, t_startup: f64) -> Result<[HalfStats; 2], String> {
-    let ws = window_stats(series, t_startup)?;
-    let (t, dp) = (&series.t[ws.first_row..], &series.dp[ws.first_row..]);
+    // Only the window's rows: its spectrum and cross-checks are not needed here.
+    let (first_row, t_end) = window_rows(series, t_startup)?;
+    let (t, dp) = (&series.t[first_row..], &series.dp[first_row..]);
     if t.len() < 4 {
         return Err(format!(
             "{} rows from {t_startup} s: at least four are needed to halve the window",
@@ -381,7 +390,7 @@ pub fn window_halves(series: &crate::io::Series, t_startup: f64) -> Result<[Half
         ));
     }
     let dt = series.t[1] - series.t[0];
-    let t_mid = 0.5 * (t_startup + ws.t_end);
+    let t_mid = 0.5 * (t_startup + t_end);
     let mid = t.partition_point(|&x| x < t_mid);
     let half = |rows: std::ops::Range<usize>, t_from: f64, t_to: f64| {
         let (mean, std) = mean_std(&dp[rows.clone()]);
@@ -395,7 +404,7 @@ pub fn window_halves(series: &crate::io::Series, t_startup: f64) -> Result<[Half
     };
     Ok([
         half(0..mid, t_startup, t_mid),
-        half(mid..t.len(), t_mid, ws.t_end),
+        half(mid..t.len(), t_mid, t_end),
     ])
 }
 

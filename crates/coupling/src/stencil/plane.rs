@@ -6,8 +6,9 @@ use super::{DIRECT, Entry, each, face_velocity_direct, plane_weights};
 use fv_gas::Grid;
 
 /// One resolved axis of a planar grid with its counts converted to `f64` once: the
-/// weights of [`axis_weights`](super::axis_weights) and [`face_axis_weights`](super::face_axis_weights), the same operations on the
-/// same values, without the per-particle conversions and the generic axis loop.
+/// weights of [`axis_weights`](super::axis_weights) and
+/// [`face_axis_weights`](super::face_axis_weights), the same operations on the same
+/// values, without the per-particle conversions and the generic axis loop.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct PlaneAxis {
     /// Cells along the axis.
@@ -102,10 +103,11 @@ impl Plane {
     }
 }
 
-/// [`build_particle`](super::build_particle) of the particles `x` of a planar grid, `PER` stencils each (0, 1 or
-/// 3), also copying the positions into `pos`; returns the count outside the grid's box.
-/// The same weights as [`build_particle`](super::build_particle): its z axis is [`UNRESOLVED`](super::UNRESOLVED) with cell index 0,
-/// so the cell is `i + nx j` and the stencils those of [`build_planar`](super::build_planar).
+/// [`build_particle`](super::build_particle) of the particles `x` of a planar grid,
+/// `PER` stencils each (0, 1 or 3), also copying the positions into `pos`; returns the
+/// count outside the grid's box. The same weights as `build_particle`: its z axis is
+/// [`UNRESOLVED`](super::UNRESOLVED) with cell index 0, so the cell is `i + nx j` and
+/// the stencils those of [`build_planar`](super::build_planar).
 pub(super) fn build_plane_chunk<const PER: usize>(
     plane: &Plane,
     x: &[[f64; 3]],
@@ -152,7 +154,8 @@ pub(super) fn build_plane_chunk<const PER: usize>(
     outside
 }
 
-/// The stencils of a planar grid with linear interpolation ([`Stencils::plane_linear`](super::Stencils::plane_linear)).
+/// The stencils of a planar grid with linear interpolation
+/// ([`Stencils::plane_linear`](super::Stencils::plane_linear)).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct PlaneLinear<'a> {
     /// Per particle, the cell weights (slots 0..4) and the face weights of x (4..8)
@@ -165,8 +168,8 @@ pub(crate) struct PlaneLinear<'a> {
 }
 
 impl PlaneLinear<'_> {
-    /// [`Stencils::face_velocity`](super::Stencils::face_velocity) of component `d` (0 or 1) of particle `i`, from its
-    /// slots `e` and counts `m`.
+    /// [`Stencils::face_velocity`](super::Stencils::face_velocity) of component `d` (0 or
+    /// 1) of particle `i`, from its slots `e` and counts `m`.
     #[inline(always)]
     pub fn face_velocity(
         &self,
